@@ -1,0 +1,16 @@
+# Source this file to enter the UAV4PE environment: the venv, the catkin overlay and a ROS_HOME inside the repo.
+#   source env.sh
+_uav4pe_root=$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")" && pwd)
+if [ ! -f "$_uav4pe_root/.venv/bin/activate" ] || [ ! -f "$_uav4pe_root/devel/setup.bash" ]; then
+  echo "env.sh: the workspace is not set up; run $_uav4pe_root/setup.sh first" >&2
+  unset _uav4pe_root
+  return 1 2>/dev/null || exit 1
+fi
+source "$_uav4pe_root/.venv/bin/activate"
+source "$_uav4pe_root/devel/setup.bash"
+export ROS_HOME="${ROS_HOME:-$_uav4pe_root/.ros_home}"
+export ROS_IP="${ROS_IP:-127.0.0.1}"
+export MAVLINK20=1
+case ":$PATH:" in *":$_uav4pe_root/bin:"*) ;; *) export PATH="$_uav4pe_root/bin:$PATH" ;; esac
+mkdir -p "$ROS_HOME"
+unset _uav4pe_root

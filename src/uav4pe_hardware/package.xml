@@ -1,0 +1,13 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>uav4pe_hardware</name>
+  <version>0.1.0</version>
+  <description>UAV4PE hardware: the reference UAV as data (frame, autopilot, companion computer, camera, battery), the PX4 parameters for offboard flight with motion capture, and the preflight check.</description>
+  <maintainer email="maintainers@uav4pe.org">UAV4PE maintainers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <test_depend>rostest</test_depend>
+</package>
