@@ -9,6 +9,11 @@ add_message_files(
   Map.msg
   MissionState.msg
 )
+add_service_files(
+  FILES
+  SetMode.srv
+)
+
 generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
 
 catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs)
