@@ -1,0 +1,117 @@
+"""Take a screenshot of rviz with the UAV4PE view, headless, under Xvfb.
+
+    python -m uav4pe_environments.rviz_screenshot OUT.png [--config FILE.rviz] [--timeout-s 40]
+
+Needs a running ROS master (ROS_MASTER_URI) with the navigation topics being published. Starts its own Xvfb on a
+free display, starts rviz, and grabs the screen (ImageMagick `import`) until two consecutive frames agree and show
+the map (several colours), or the timeout passes. Exits 0 and writes OUT.png on success, 1 with a message otherwise.
+"""
+import argparse
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+
+def default_config():
+    return pathlib.Path(__file__).resolve().parents[2] / "rviz" / "uav4pe.rviz"
+
+
+def _start_xvfb(width, height):
+    """Xvfb on a display number it picks itself (-displayfd), so parallel runs never collide."""
+    read_fd, write_fd = os.pipe()
+    proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "%dx%dx24" % (width, height),
+                             "-nolisten", "tcp"], pass_fds=(write_fd,), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    os.close(write_fd)
+    with os.fdopen(read_fd) as pipe:
+        display = pipe.readline().strip()
+    if not display:
+        proc.kill()
+        raise RuntimeError("Xvfb did not start (is the xvfb package installed?)")
+    return proc, ":" + display
+
+
+def _grab(display, path):
+    env = dict(os.environ, DISPLAY=display)
+    result = subprocess.run(["import", "-window", "root", str(path)], env=env, capture_output=True, timeout=20)
+    if result.returncode != 0:
+        return None
+    import cv2
+    return cv2.imread(str(path))
+
+
+def _colourful(image):
+    """Whether the frame shows a rendered scene: enough pixels that are strongly green and strongly red."""
+    b, g, r = (image[..., i].astype(int) for i in range(3))
+    green = np.count_nonzero((g > 120) & (g > r + 60) & (g > b + 60))
+    red = np.count_nonzero((r > 120) & (r > g + 60) & (r > b + 60))
+    return green > 500 and red > 50
+
+
+def take_screenshot(out_path, config=None, timeout_s=40.0, width=1280, height=1024):
+    config = pathlib.Path(config) if config else default_config()
+    if not config.is_file():
+        raise FileNotFoundError("rviz configuration not found: %s" % config)
+    for tool in ("Xvfb", "rviz", "import"):
+        if shutil.which(tool) is None:
+            raise RuntimeError("%s is not installed (run ./setup.sh)" % tool)
+    xvfb, display = _start_xvfb(width, height)
+    rviz = None
+    try:
+        env = dict(os.environ, DISPLAY=display)
+        log = open(os.path.join(os.environ.get("ROS_HOME", tempfile.gettempdir()), "rviz_screenshot.log"), "w")
+        rviz = subprocess.Popen(["rviz", "-d", str(config)], env=env, stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+        deadline = time.monotonic() + timeout_s
+        previous = None
+        with tempfile.TemporaryDirectory() as tmp:
+            frame_path = pathlib.Path(tmp) / "frame.png"
+            while time.monotonic() < deadline:
+                if rviz.poll() is not None:
+                    raise RuntimeError("rviz exited with code %s (log: %s)" % (rviz.returncode, log.name))
+                image = _grab(display, frame_path)
+                if image is not None and _colourful(image):
+                    if previous is not None and previous.shape == image.shape and \
+                            np.mean(np.abs(previous.astype(int) - image.astype(int))) < 1.0:
+                        tmp_out = pathlib.Path(str(out_path) + ".part.png")
+                        shutil.copy(frame_path, tmp_out)
+                        os.replace(tmp_out, out_path)
+                        return image
+                    previous = image
+                time.sleep(0.5)
+        raise RuntimeError("rviz did not show the map within %.0f s" % timeout_s)
+    finally:
+        for proc in (rviz, xvfb):
+            if proc is not None and proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGTERM)
+                try:
+                    proc.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("out", help="PNG file to write")
+    parser.add_argument("--config", help="rviz configuration (default: the package's uav4pe.rviz)")
+    parser.add_argument("--timeout-s", type=float, default=40.0)
+    args = parser.parse_args(argv)
+    try:
+        take_screenshot(args.out, args.config, args.timeout_s)
+    except (RuntimeError, FileNotFoundError, subprocess.TimeoutExpired) as err:
+        print("rviz_screenshot: %s" % err, file=sys.stderr)
+        return 1
+    print("rviz_screenshot: wrote %s" % args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
