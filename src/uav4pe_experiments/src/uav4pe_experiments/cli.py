@@ -1,0 +1,203 @@
+"""``uav4pe-experiments``: run campaigns, extract the results CSV, analyse, compare and search configurations.
+
+Subcommands (``uav4pe-experiments <cmd> --help`` for the options):
+
+* ``run``      configurations x maps x runs on a local process pool or a Dask cluster, resumable;
+* ``extract``  the paper's results CSV from our data folders, or with ``--legacy`` from the 2022 navigation logs;
+* ``analyze``  the paper's Tables 4, 5 and A3, success rates, Figures 15 to 19 and a Markdown report;
+* ``compare``  a new campaign side by side with the 2022 data;
+* ``search``   Optuna search over rewards and discount, writing the best configuration as YAML.
+
+Errors in the input are reported as one line naming the file (and line or key) with exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+from pathlib import Path
+from typing import List, Optional, Sequence
+
+from uav4pe_experiments import extract, paths
+from uav4pe_experiments.errors import InputError
+
+EXIT_BAD_INPUT = 2
+
+
+class UsageError(Exception):
+    """A command-line value that cannot be used (message for people)."""
+
+
+def _timestamp(now: Optional[datetime.datetime] = None) -> str:
+    """The original's folder time stamp, yy-mm-ddTHH-MM-SS."""
+    return (now or datetime.datetime.now()).strftime('%y-%m-%dT%H-%M-%S')
+
+
+def _stderr(message: str) -> None:
+    print(message, file=sys.stderr)
+
+
+# ------------------------------------------------------------------------------------------------ extract
+
+def cmd_extract(args: argparse.Namespace) -> int:
+    if args.legacy is not None:
+        return _extract_legacy(args)
+    if not args.data:
+        raise UsageError('extract: give one or more data folders, or --legacy [ARCHIVE]')
+    records = []
+    for folder in args.data:
+        records.extend(extract.read_campaign_results(Path(folder)))
+    out = Path(args.out) if args.out else Path(f'planetExpGlobalResults-{_timestamp()}.csv')
+    if out.is_dir():
+        out = out / f'planetExpGlobalResults-{_timestamp()}.csv'
+    count = extract.write_csv(records, out)
+    print(f'{count} rows -> {out}')
+    return 0
+
+
+def _extract_legacy(args: argparse.Namespace) -> int:
+    source = Path(args.legacy) if args.legacy else paths.legacy_archive()
+    warnings: List[str] = []
+    if not source.exists():
+        raise UsageError(f'{source}: no such file or folder')
+    from tqdm import tqdm
+    with tqdm(desc='navigation logs', unit=' logs', file=sys.stderr, disable=args.quiet, leave=False) as bar:
+        records = extract.read_legacy_logs(source, warnings.append, on_log=lambda name: bar.update())
+    shown = warnings if args.verbose else warnings[:3]
+    for warning in shown:
+        _stderr(f'warning: {warning}')
+    if len(warnings) > len(shown):
+        _stderr(f'warning: {len(warnings) - len(shown)} more lines with two glued log messages (--verbose lists '
+                f'them); the original post-processing missed them too')
+    out_dir = Path(args.out) if args.out else Path('.')
+    stamp = _timestamp()
+    stored = {}
+    compare_dir = Path(args.compare_with) if args.compare_with else (source.parent if source.is_file() else source)
+    for csv_path in sorted(compare_dir.glob('*planetExpGlobalResults-*.csv')):
+        if csv_path.parent.resolve() == out_dir.resolve() and stamp in csv_path.name:
+            continue
+        rows = extract.read_csv_rows(csv_path)
+        if rows:
+            stored[rows[0][0]] = (csv_path, rows)
+    for kind in extract.EXPERIMENT_TYPES:
+        chosen = [r for r in records if r.type == kind]
+        if not chosen:
+            continue
+        out = out_dir / f'{kind}_planetExpGlobalResults-{stamp}.csv'
+        count = extract.write_csv(chosen, out)
+        line = f'{kind}: {count} rows -> {out}'
+        if kind in stored:
+            csv_path, rows = stored[kind]
+            result = extract.compare_rows(chosen, rows)
+            line += (f'; {result.exact} of {result.stored} stored rows of {csv_path.name} match exactly')
+            if result.renumbered:
+                line += f', {result.renumbered} more only carry another run number (file order)'
+            other = len(result.differing) - result.renumbered
+            if other:
+                line += f', {other} differ'
+            if result.only_stored or result.only_extracted:
+                line += f', {len(result.only_stored)} missing, {len(result.only_extracted)} extra'
+            if args.verbose:
+                for key, columns in result.differing:
+                    _stderr(f'  differs: {"/".join(key)}: {", ".join(columns)}')
+        print(line)
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------ analyze
+
+def _load_tables(inputs: Sequence[str]):
+    """Results CSVs, or campaign data folders (extracted on the fly to a frame)."""
+    from uav4pe_experiments import analyze
+    csvs, folders = [], []
+    for item in inputs:
+        (folders if Path(item).is_dir() else csvs).append(Path(item))
+    frames = []
+    if csvs:
+        frames.append(analyze.load_results(csvs))
+    for folder in folders:
+        frames.append(analyze.frame_from_records(extract.read_campaign_results(folder), str(folder)))
+    import pandas as pd
+    return pd.concat(frames, ignore_index=True)
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from uav4pe_experiments import analyze, report
+    inputs = args.inputs or [str(p) for p in paths.legacy_csvs()]
+    if not inputs:
+        raise UsageError('analyze: give one or more results CSVs (no 2022 CSVs found beside the workspace)')
+    data = _load_tables(inputs)
+    out = Path(args.out) if args.out else Path(f'analysis-{_timestamp()}')
+    path = report.analysis_report(data, inputs, out)
+    stats = analyze.summary(data)
+    print(f'{stats.rows} rows, {stats.analysed} analysed, {stats.successful_without_baseline} successful '
+          f'without conf0 ({stats.successful_all} with), {stats.partially_successful} partially successful')
+    print('Table 4:')
+    print(analyze.table4(data).round(2).to_string())
+    print(f'report -> {path}')
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from uav4pe_experiments import compare
+    baseline = args.baseline or [str(p) for p in paths.legacy_csvs()]
+    if not baseline:
+        raise UsageError('compare: no baseline CSVs (give --baseline, the 2022 CSVs were not found)')
+    new = _load_tables(args.inputs)
+    old = _load_tables(baseline)
+    out = Path(args.out) if args.out else Path(f'comparison-{_timestamp()}')
+    path = compare.comparison_report(new, old, args.inputs, baseline, out, baseline_type=args.baseline_type)
+    print(f'report -> {path}')
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------ parser
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='uav4pe-experiments', description=__doc__.split('\n')[0])
+    sub = parser.add_subparsers(dest='command', required=True)
+
+    p = sub.add_parser('extract', help='results CSV (Table 3 columns) from data folders or the 2022 logs')
+    p.add_argument('data', nargs='*', help='campaign data folders written by run (any level below data/)')
+    p.add_argument('--legacy', nargs='?', const='', default=None, metavar='ARCHIVE',
+                   help='read the original navigation logs (.tar.gz or unpacked data/ tree; default: the 2022 '
+                        'archive beside the workspace) and write one CSV per type')
+    p.add_argument('--compare-with', metavar='DIR',
+                   help='folder holding stored *planetExpGlobalResults-*.csv to count matching rows against '
+                        '(default: beside the archive)')
+    p.add_argument('--out', help='output CSV (or folder; with --legacy: the output folder)')
+    p.add_argument('--verbose', action='store_true', help='list every warning and every differing row')
+    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    p.set_defaults(func=cmd_extract)
+
+    p = sub.add_parser('analyze', help="the paper's tables, figures and a Markdown report")
+    p.add_argument('inputs', nargs='*', help='results CSVs or campaign data folders (default: the 2022 CSVs)')
+    p.add_argument('--out', help='report folder (default analysis-<time stamp>)')
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser('compare', help='a new campaign side by side with the 2022 data')
+    p.add_argument('inputs', nargs='+', help='results CSVs or data folders of the new campaign')
+    p.add_argument('--baseline', nargs='+', help='baseline CSVs (default: the 2022 CSVs)')
+    p.add_argument('--baseline-type', default='simulation',
+                   help="rows of the baseline to compare with (default simulation; 'all' for every type)")
+    p.add_argument('--out', help='report folder (default comparison-<time stamp>)')
+    p.set_defaults(func=cmd_compare)
+
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (InputError, UsageError) as exc:
+        _stderr(f'uav4pe-experiments {args.command}: error: {exc}')
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        _stderr(f'uav4pe-experiments {args.command}: interrupted')
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())
