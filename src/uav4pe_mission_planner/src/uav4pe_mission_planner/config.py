@@ -1,0 +1,486 @@
+"""Mission configurations: one loader for the shipped YAML files and the original UAV4PE INI files.
+
+``load_config(path) -> MissionConfig`` reads
+
+* YAML (``.yaml``/``.yml``, the package's ``config/`` folder holds conf0..conf12, conf7.1..conf7.9, conf8.1), and
+* the original INI files (``.cfg``/``.ini``) in both of their layouts: layout A (sections ``[pomcp]``,
+  ``[problem]`` with ``discountFactor``, ``[heuristics]``, ``[simulation]`` with ``nSteps``) and layout B
+  (``[conf]``, ``[experiment]`` with ``maxSteps``, ``[code]``, ``[solver]`` with ``discountFactor``, ``[problem]``,
+  ``[heuristics]``). An INI file does not carry the policy, ``maxRunTime``, ``maxDepthTree``, where it was used, or
+  solver settings: those come from the shipped YAML file of the same name when there is one (the paper's Tables
+  A1/A2), else from the defaults below.
+
+Every problem (unknown key or section, wrong type, value out of range, missing key) raises `ConfigError` whose
+one-line message names the file, the line and the key. Command line::
+
+    python -m uav4pe_mission_planner.config check FILE...     # one line per file, exit 1 if any is malformed
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import pathlib
+import re
+import sys
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Tuple
+
+import yaml
+
+from .uav4pe_model import ACTION_NAMES, build_uav4pe_pomdp
+
+POLICIES = ("pomcp", "always_explore")
+BELIEF_UPDATERS = ("particle", "exact")
+USED_IN = ("simulation", "emulation", "real")
+#: rollout policies: "random" or the snake_case name of an action to take at every rollout step
+ACTION_KEYS = ("stay_on_ground", "hover", "explore", "inspect", "land")
+ROLLOUT_POLICIES = ("random",) + ACTION_KEYS
+DEFAULT_MAX_RUN_TIME_S = 720.0   # run_experiment.py's maxRunTime
+DEFAULT_MAX_DEPTH = 20           # BasicPOMCP's max_depth (the paper's maxDepthTree)
+
+
+class ConfigError(ValueError):
+    """A configuration file is malformed; the message is one line naming file, line and key."""
+
+
+def config_dir() -> pathlib.Path:
+    """The package's config/ folder (source or install space), located from this module."""
+    return pathlib.Path(__file__).resolve().parents[2] / "config"
+
+
+def shipped_config_paths() -> List[pathlib.Path]:
+    """The shipped YAML configurations, sorted by name."""
+    return sorted(config_dir().glob("conf*.yaml"), key=lambda p: _name_key(p.stem))
+
+
+def _name_key(name: str):
+    return tuple(int(part) if part.isdigit() else part for part in re.split(r"[.]", name.replace("conf", "")))
+
+
+@dataclass(frozen=True)
+class Rewards:
+    """The six reward parameters of Algorithm 1."""
+    inspecting: float
+    exploring: float
+    landed: float
+    landing: float
+    hovering: float
+    illegal_move_penalty: float
+
+
+@dataclass(frozen=True)
+class SolverConfig:
+    """POMCP settings not in the paper's tables; defaults are BasicPOMCP's."""
+    tree_queries: int = 1000
+    exploration_constant: float = 1.0
+    max_time_s: Optional[float] = None
+    rollout_policy: str = "random"
+    #: action (snake_case name) returned if planning fails; None re-raises the error
+    default_action: Optional[str] = None
+    belief: str = "particle"
+    #: particle filter tries per update; None = tree_queries (BasicPOMCP's default updater)
+    particle_count: Optional[int] = None
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    name: str
+    policy: str
+    discount: float
+    n_steps: int
+    max_depth: int
+    rewards: Rewards
+    max_run_time_s: List[float]
+    solver: SolverConfig = SolverConfig()
+    map_name: Optional[str] = None
+    used_in: Tuple[str, ...] = ()
+    #: original INI parameters the published formulation does not use (targetFoundReward, crashReward, ...)
+    legacy: Dict[str, Any] = field(default_factory=dict)
+    notes: str = ""
+    source: str = ""
+
+    def model(self):
+        """The UAV4PE POMDP of this configuration."""
+        return build_uav4pe_pomdp(self.rewards, self.discount, name=self.name)
+
+
+# ---------------------------------------------------------------------------------------------- validation
+class _Checker:
+    """Typed reads from a mapping with errors naming file, line and key."""
+
+    def __init__(self, path: str, lines: Dict[Tuple[str, ...], int]):
+        self.path = path
+        self.lines = lines
+
+    def fail(self, key_path: Tuple[str, ...], message: str):
+        line = self.lines.get(key_path)
+        where = "%s:%d" % (self.path, line) if line else self.path
+        raise ConfigError("%s: key '%s': %s" % (where, ".".join(key_path) or "<top>", message))
+
+    def mapping(self, data, key_path, allowed, required=()):
+        if not isinstance(data, dict):
+            self.fail(key_path, "expected a mapping, got %s" % _describe(data))
+        for key in data:
+            if key not in allowed:
+                self.fail(key_path + (str(key),), "unknown key (allowed: %s)" % ", ".join(allowed))
+        for key in required:
+            if key not in data:
+                self.fail(key_path + (key,), "missing required key")
+        return data
+
+    def number(self, value, key_path, low=None, high=None, low_open=False, high_open=False):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key_path, "value %r is not a number" % (value,))
+        value = float(value)
+        if not math.isfinite(value):
+            self.fail(key_path, "value %r is not finite" % (value,))
+        if low is not None and (value < low or (low_open and value == low)):
+            self.fail(key_path, "value %r is out of range %s" % (value, _range_text(low, high, low_open, high_open)))
+        if high is not None and (value > high or (high_open and value == high)):
+            self.fail(key_path, "value %r is out of range %s" % (value, _range_text(low, high, low_open, high_open)))
+        return value
+
+    def integer(self, value, key_path, low=None):
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.fail(key_path, "value %r is not an integer" % (value,))
+        if low is not None and value < low:
+            self.fail(key_path, "value %r must be >= %d" % (value, low))
+        return value
+
+    def choice(self, value, key_path, choices):
+        if not isinstance(value, str) or value not in choices:
+            self.fail(key_path, "value %r is not one of %s" % (value, ", ".join(choices)))
+        return value
+
+    def string(self, value, key_path):
+        if not isinstance(value, str):
+            self.fail(key_path, "value %r is not a string" % (value,))
+        return value
+
+
+def _describe(value):
+    return "%s %r" % (type(value).__name__, value) if not isinstance(value, dict) else "a mapping"
+
+
+def _range_text(low, high, low_open, high_open):
+    return "%s%s, %s%s" % ("(" if low_open else "[", "-inf" if low is None else "%g" % low,
+                           "inf" if high is None else "%g" % high, ")" if high_open else "]")
+
+
+_TOP_KEYS = ("name", "policy", "discount", "n_steps", "max_depth", "max_run_time_s", "map", "used_in", "rewards",
+             "solver", "legacy", "notes")
+_REQUIRED_TOP = ("name", "policy", "discount", "n_steps", "max_depth", "max_run_time_s", "rewards")
+_REWARD_KEYS = tuple(f.name for f in dataclasses.fields(Rewards))
+_SOLVER_KEYS = tuple(f.name for f in dataclasses.fields(SolverConfig))
+
+
+def _build(data: Dict[str, Any], check: _Checker) -> MissionConfig:
+    check.mapping(data, (), _TOP_KEYS, _REQUIRED_TOP)
+    name = check.string(data["name"], ("name",))
+    policy = check.choice(data["policy"], ("policy",), POLICIES)
+    discount = check.number(data["discount"], ("discount",), 0.0, 1.0, low_open=True)
+    n_steps = check.integer(data["n_steps"], ("n_steps",), 1)
+    max_depth = check.integer(data["max_depth"], ("max_depth",), 1)
+    run_times = data["max_run_time_s"]
+    if not isinstance(run_times, list):
+        run_times = [run_times]
+    if not run_times:
+        check.fail(("max_run_time_s",), "empty list")
+    max_run_time_s = [check.number(v, ("max_run_time_s",), 0.0, low_open=True) for v in run_times]
+    rewards_data = check.mapping(data["rewards"], ("rewards",), _REWARD_KEYS, _REWARD_KEYS)
+    rewards = Rewards(**{k: check.number(rewards_data[k], ("rewards", k)) for k in _REWARD_KEYS})
+    solver_data = check.mapping(data.get("solver") or {}, ("solver",), _SOLVER_KEYS)
+    solver_values = {}
+    for key, value in solver_data.items():
+        kp = ("solver", key)
+        if key == "tree_queries":
+            solver_values[key] = check.integer(value, kp, 1)
+        elif key == "exploration_constant":
+            solver_values[key] = check.number(value, kp, 0.0)
+        elif key == "max_time_s":
+            solver_values[key] = None if value is None else check.number(value, kp, 0.0, low_open=True)
+        elif key == "rollout_policy":
+            solver_values[key] = check.choice(value, kp, ROLLOUT_POLICIES)
+        elif key == "default_action":
+            solver_values[key] = None if value is None else check.choice(value, kp, ACTION_KEYS)
+        elif key == "belief":
+            solver_values[key] = check.choice(value, kp, BELIEF_UPDATERS)
+        elif key == "particle_count":
+            solver_values[key] = None if value is None else check.integer(value, kp, 1)
+    map_name = data.get("map")
+    if map_name is not None:
+        check.string(map_name, ("map",))
+    used_in = data.get("used_in") or []
+    if not isinstance(used_in, list):
+        check.fail(("used_in",), "value %r is not a list" % (used_in,))
+    used_in = tuple(check.choice(v, ("used_in",), USED_IN) for v in used_in)
+    legacy = data.get("legacy") or {}
+    check.mapping(legacy, ("legacy",), tuple(_INI_LEGACY_KEYS))
+    for key, value in legacy.items():
+        _check_legacy(check, ("legacy", key), key, value)
+    notes = data.get("notes") or ""
+    check.string(notes, ("notes",))
+    return MissionConfig(name=name, policy=policy, discount=discount, n_steps=n_steps, max_depth=max_depth,
+                         rewards=rewards, max_run_time_s=max_run_time_s, solver=SolverConfig(**solver_values),
+                         map_name=map_name, used_in=used_in, legacy=dict(legacy), notes=notes.strip(),
+                         source=check.path)
+
+
+# ---------------------------------------------------------------------------------------------- YAML
+def _yaml_lines(node, prefix=(), lines=None, path=""):
+    """Map each key path of a YAML mapping tree to its 1-based line; reject duplicate keys."""
+    if lines is None:
+        lines = {}
+    if isinstance(node, yaml.MappingNode):
+        seen = set()
+        for key_node, value_node in node.value:
+            key = str(key_node.value)
+            if key in seen:
+                raise ConfigError("%s:%d: key '%s': duplicate key"
+                                  % (path, key_node.start_mark.line + 1, ".".join(prefix + (key,))))
+            seen.add(key)
+            lines[prefix + (key,)] = key_node.start_mark.line + 1
+            _yaml_lines(value_node, prefix + (key,), lines, path)
+    return lines
+
+
+def _load_yaml(path: pathlib.Path) -> MissionConfig:
+    text = path.read_text()
+    try:
+        loader = yaml.SafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            lines = _yaml_lines(node, path=str(path)) if node is not None else {}
+            data = loader.construct_document(node) if node is not None else None
+        finally:
+            loader.dispose()
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = "%s:%d" % (path, mark.line + 1) if mark else str(path)
+        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        raise ConfigError("%s: YAML syntax error: %s" % (where, problem)) from None
+    if data is None:
+        raise ConfigError("%s: the file is empty" % path)
+    return _build(data, _Checker(str(path), lines))
+
+
+# ---------------------------------------------------------------------------------------------- INI
+_INI_REWARDS = {"inspectingReward": "inspecting", "exploringReward": "exploring", "landedReward": "landed",
+                "landingReward": "landing", "hoveringReward": "hovering",
+                "illegalMovePenalty": "illegal_move_penalty"}
+#: keys of the original files that the published formulation does not use, kept in MissionConfig.legacy
+_INI_LEGACY_KEYS = {"targetFoundReward": "number", "crashReward": "number", "exitReward": "number",
+                    "toleranceIntegrity": "number", "toleranceConsistency": "number",
+                    "minIntegrityStartFly": "number", "minSafeIntegrity": "number", "minSafeConsistency": "number",
+                    "useStateIndex": "bool", "savePolicy": "bool", "nRuns": "int", "pathLog": "str"}
+#: optional planner keys an INI file may set (the paper's names)
+_INI_PLANNER_KEYS = ("maxDepthTree", "treeQueries", "explorationConstant", "maxRunTime")
+_PROBLEM_KEYS = ("map",) + tuple(_INI_REWARDS) + ("targetFoundReward", "crashReward", "exitReward",
+                                                   "toleranceIntegrity", "toleranceConsistency",
+                                                   "minIntegrityStartFly", "minSafeIntegrity", "minSafeConsistency")
+_LAYOUTS = {
+    "A": {"pomcp": ("useStateIndex",) + _INI_PLANNER_KEYS, "problem": ("discountFactor",) + _PROBLEM_KEYS,
+          "heuristics": (), "simulation": ("savePolicy", "nSteps", "nRuns")},
+    "B": {"conf": (), "experiment": ("maxSteps", "savePolicy", "pathLog", "nRuns"), "code": (),
+          "solver": ("discountFactor",) + _INI_PLANNER_KEYS, "problem": _PROBLEM_KEYS, "heuristics": ()},
+}
+
+
+def _check_legacy(check: _Checker, key_path, key, value):
+    kind = _INI_LEGACY_KEYS[key]
+    if kind == "number":
+        check.number(value, key_path)
+    elif kind == "int":
+        check.integer(value, key_path, 0)
+    elif kind == "bool" and not isinstance(value, bool):
+        check.fail(key_path, "value %r is not true/false" % (value,))
+    elif kind == "str":
+        check.string(value, key_path)
+
+
+def _parse_ini_value(text: str):
+    lowered = text.lower()
+    if lowered in ("true", "false"):
+        return lowered == "true"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _read_ini(path: pathlib.Path):
+    """Sections -> {key: (value, line)}; '#' and ';' start comments (also after a value)."""
+    sections: Dict[str, Dict[str, Tuple[Any, int]]] = {}
+    current = None
+    for number, raw in enumerate(path.read_text().splitlines(), start=1):
+        line = re.split(r"\s[#;]|^[#;]", raw, maxsplit=1)[0].strip()
+        if not line:
+            continue
+        match = re.fullmatch(r"\[([^\]]+)\]", line)
+        if match:
+            current = match.group(1).strip()
+            if current in sections:
+                raise ConfigError("%s:%d: section [%s]: duplicate section" % (path, number, current))
+            sections[current] = {}
+            continue
+        if "=" not in line:
+            raise ConfigError("%s:%d: expected 'key = value' or '[section]', got %r" % (path, number, raw.strip()))
+        if current is None:
+            raise ConfigError("%s:%d: key outside any [section]" % (path, number))
+        key, value = (part.strip() for part in line.split("=", 1))
+        if key in sections[current]:
+            raise ConfigError("%s:%d: key '%s.%s': duplicate key" % (path, number, current, key))
+        sections[current][key] = (_parse_ini_value(value), number)
+    return sections
+
+
+def _load_ini(path: pathlib.Path) -> MissionConfig:
+    sections = _read_ini(path)
+    if "solver" in sections or "experiment" in sections:
+        layout = "B"
+    elif "simulation" in sections or "pomcp" in sections:
+        layout = "A"
+    else:
+        raise ConfigError("%s: not a UAV4PE INI file: found sections %s, expected layout A ([pomcp], [problem], "
+                          "[simulation]) or layout B ([experiment], [solver], [problem])"
+                          % (path, ", ".join("[%s]" % s for s in sections) or "none"))
+    allowed = _LAYOUTS[layout]
+    values: Dict[str, Tuple[Any, int]] = {}
+    lines: Dict[Tuple[str, ...], int] = {}
+    for section, entries in sections.items():
+        if section not in allowed:
+            first_line = min((line for _v, line in entries.values()), default=0)
+            raise ConfigError("%s%s: section [%s]: unknown section for layout %s (allowed: %s)"
+                              % (path, ":%d" % first_line if first_line else "", section, layout,
+                                 ", ".join(allowed)))
+        for key, (value, line) in entries.items():
+            if key not in allowed[section]:
+                raise ConfigError("%s:%d: key '%s.%s': unknown key for layout %s (allowed in [%s]: %s)"
+                                  % (path, line, section, key, layout, section,
+                                     ", ".join(allowed[section]) or "none"))
+            values[key] = (value, line)
+            lines[(key,)] = line
+    check = _Checker(str(path), lines)
+    steps_key = "nSteps" if layout == "A" else "maxSteps"
+    for key in ("discountFactor", steps_key) + tuple(_INI_REWARDS):
+        if key not in values:
+            check.fail((key,), "missing required key (layout %s)" % layout)
+    defaults = _shipped_defaults(path.stem)
+    data: Dict[str, Any] = {
+        "name": path.stem,
+        "policy": defaults.get("policy", "pomcp"),
+        "discount": values["discountFactor"][0],
+        "n_steps": values[steps_key][0],
+        "max_depth": defaults.get("max_depth", DEFAULT_MAX_DEPTH),
+        "max_run_time_s": defaults.get("max_run_time_s", [DEFAULT_MAX_RUN_TIME_S]),
+        "used_in": list(defaults.get("used_in", ())),
+        "rewards": {field_name: values[key][0] for key, field_name in _INI_REWARDS.items()},
+        "solver": dict(defaults.get("solver", {})),
+        "legacy": {key: values[key][0] for key in _INI_LEGACY_KEYS if key in values},
+        "notes": "read from the original INI file (layout %s)" % layout,
+    }
+    if "map" in values:
+        data["map"] = str(values["map"][0])
+    # keep the INI key names in error messages
+    remap = {("discount",): "discountFactor", ("n_steps",): steps_key, ("max_depth",): "maxDepthTree",
+             ("max_run_time_s",): "maxRunTime", ("map",): "map"}
+    remap.update({("rewards", f): k for k, f in _INI_REWARDS.items()})
+    remap.update({("legacy", k): k for k in _INI_LEGACY_KEYS})
+    remap.update({("solver", "tree_queries"): "treeQueries", ("solver", "exploration_constant"): "explorationConstant"})
+    for key in _INI_PLANNER_KEYS:
+        if key in values:
+            value = values[key][0]
+            if key == "maxDepthTree":
+                data["max_depth"] = value
+            elif key == "treeQueries":
+                data["solver"]["tree_queries"] = value
+            elif key == "explorationConstant":
+                data["solver"]["exploration_constant"] = value
+            elif key == "maxRunTime":
+                data["max_run_time_s"] = value
+    return _build(data, _IniChecker(str(path), lines, remap))
+
+
+class _IniChecker(_Checker):
+    """Reports INI key names (discountFactor, nSteps, ...) and their lines instead of the YAML key paths."""
+
+    def __init__(self, path, lines, remap):
+        super().__init__(path, lines)
+        self.remap = remap
+
+    def fail(self, key_path, message):
+        ini_key = self.remap.get(tuple(key_path), ".".join(key_path))
+        line = self.lines.get((ini_key,))
+        where = "%s:%d" % (self.path, line) if line else self.path
+        raise ConfigError("%s: key '%s': %s" % (where, ini_key, message))
+
+
+def _shipped_defaults(name: str) -> Dict[str, Any]:
+    """Fields an INI file lacks, taken from the shipped YAML of the same name (the paper's tables)."""
+    yaml_path = config_dir() / ("%s.yaml" % name)
+    if not yaml_path.is_file():
+        return {}
+    shipped = _load_yaml(yaml_path)
+    solver = {f.name: getattr(shipped.solver, f.name) for f in dataclasses.fields(SolverConfig)
+              if getattr(shipped.solver, f.name) != f.default}
+    return {"policy": shipped.policy, "max_depth": shipped.max_depth, "max_run_time_s": shipped.max_run_time_s,
+            "used_in": shipped.used_in, "solver": solver}
+
+
+# ---------------------------------------------------------------------------------------------- entry points
+_SUFFIXES = (".yaml", ".yml", ".cfg", ".ini")
+
+
+def load_config(path) -> MissionConfig:
+    """Load and validate a YAML or INI configuration; a bare name like 'conf7.1' means the shipped YAML."""
+    path = pathlib.Path(path)
+    if not path.exists() and path.parent == pathlib.Path(".") and path.suffix.lower() not in _SUFFIXES:
+        path = config_dir() / ("%s.yaml" % path.name)
+    if not path.is_file():
+        raise ConfigError("%s: no such configuration file" % path)
+    suffix = path.suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        return _load_yaml(path)
+    if suffix in (".cfg", ".ini"):
+        return _load_ini(path)
+    raise ConfigError("%s: unknown configuration format '%s' (expected .yaml, .yml, .cfg or .ini)"
+                      % (path, path.suffix))
+
+
+def _summary(config: MissionConfig) -> str:
+    r = config.rewards
+    return ("%s: policy=%s discount=%g n_steps=%d max_depth=%d max_run_time_s=%s rewards=(insp %g, expl %g, "
+            "landed %g, landing %g, hover %g, illegal %g) tree_queries=%d"
+            % (config.name, config.policy, config.discount, config.n_steps, config.max_depth,
+               "/".join("%g" % t for t in config.max_run_time_s), r.inspecting, r.exploring, r.landed, r.landing,
+               r.hovering, r.illegal_move_penalty, config.solver.tree_queries))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m uav4pe_mission_planner.config",
+                                     description="Check UAV4PE mission configuration files (YAML or INI).")
+    sub = parser.add_subparsers(dest="command", required=True)
+    check_parser = sub.add_parser("check", help="load and validate files; exit 1 if any is malformed")
+    check_parser.add_argument("files", nargs="+")
+    args = parser.parse_args(argv)
+    from .pomdp import ModelError, check_model
+    failed = 0
+    for name in args.files:
+        try:
+            config = load_config(name)
+            check_model(config.model())
+        except (ConfigError, ModelError) as error:
+            print("error: %s" % error, file=sys.stderr)
+            failed += 1
+            continue
+        print("ok %s" % _summary(config))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
