@@ -1,0 +1,170 @@
+"""Navigation settings: one typed, defaulted record, loaded once from YAML (unknown keys and bad values are errors
+naming the file and the key).
+
+The YAML mirrors the dataclasses (every key optional, defaults are the original framework's values)::
+
+    strategy: paper            # paper (section 3.4 of the paper) | as_run (the 2022 code, original-framework 2.4)
+    pose_cell: measured        # measured: plan from the cell under the measured position (the original)
+                               # goal: plan from the last cell whose goal converged
+    loop_rate_hz: 5.0          # navigation loop rate
+    altitudes: {explore_m: 1.2, inspect_m: 0.7, landed_below_m: 0.3}
+    flight_goals: {velocity_horizontal_m_s: 1.0, velocity_vertical_m_s: 1.0, position_radius_m: 0.25,
+                   goal_timeout_s: 10.0, takeoff_delay_s: 3.0, arm_timeout_s: 5.0, land_alignment_radius_m: 0.05,
+                   touchdown_timeout_s: 10.0}
+    battery_safety: {critical_fraction: 0.10, resume_fraction: 0.30}
+    battery: {model: draining, initial_fraction: 1.0, flight_endurance_s: 600.0, charge_time_s: 1200.0,
+              constant_fraction: 0.58}                       # the emulated vehicle's battery
+    dynamics: {rate_hz: 50.0, w0_xy: 1.0, w0_z: 1.0, max_vel_xy: 2.5, max_vel_z: 1.0, auto_disarm_height_m: 0.2}
+
+Shipped presets in the package's ``config/`` folder: ``navigation`` (the defaults) and ``navigation_as_run`` (the
+2022 behaviour: as-run strategy and the constant battery).
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import pathlib
+import typing
+from typing import Any, Dict, Union
+
+import yaml
+
+from uav4pe_environments.battery import BatteryParams
+from uav4pe_environments.dynamics import DynamicsParams
+
+from uav4pe_navigation.strategy import STRATEGY_VARIANTS
+
+POSE_CELL_SOURCES = ("measured", "goal")
+
+
+class ConfigError(ValueError):
+    """A navigation settings file or value that cannot be used (the message names the file and key)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Altitudes:
+    explore_m: float = 1.2
+    inspect_m: float = 0.7
+    landed_below_m: float = 0.3
+
+    def __post_init__(self):
+        if not 0 < self.landed_below_m < self.inspect_m <= self.explore_m:
+            raise ValueError("altitudes must satisfy 0 < landed_below_m < inspect_m <= explore_m")
+
+
+@dataclasses.dataclass(frozen=True)
+class FlightGoalParams:
+    """How flight goals behave (the original's spar flight actions and their values)."""
+
+    velocity_horizontal_m_s: float = 1.0
+    velocity_vertical_m_s: float = 1.0
+    position_radius_m: float = 0.25
+    goal_timeout_s: float = 10.0
+    takeoff_delay_s: float = 3.0
+    arm_timeout_s: float = 5.0
+    # Not in the original (it always landed at the map origin): before descending on a safe cell the UAV holds
+    # until it is this close to the cell centre, so that the touchdown is inside the cell (0.25 m cells).
+    land_alignment_radius_m: float = 0.05
+    touchdown_timeout_s: float = 10.0
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "takeoff_delay_s":
+                if value < 0:
+                    raise ValueError("takeoff_delay_s must be >= 0")
+            elif not value > 0:
+                raise ValueError("%s must be positive, got %r" % (f.name, value))
+
+
+@dataclasses.dataclass(frozen=True)
+class BatterySafety:
+    critical_fraction: float = 0.10
+    resume_fraction: float = 0.30
+
+    def __post_init__(self):
+        if not 0.0 <= self.critical_fraction < self.resume_fraction <= 1.0:
+            raise ValueError("battery_safety needs 0 <= critical_fraction < resume_fraction <= 1")
+
+
+@dataclasses.dataclass(frozen=True)
+class NavigationConfig:
+    strategy: str = "paper"
+    pose_cell: str = "measured"
+    loop_rate_hz: float = 5.0
+    altitudes: Altitudes = Altitudes()
+    flight_goals: FlightGoalParams = FlightGoalParams()
+    battery_safety: BatterySafety = BatterySafety()
+    battery: BatteryParams = BatteryParams()
+    dynamics: DynamicsParams = DynamicsParams()
+
+    def __post_init__(self):
+        if self.strategy not in STRATEGY_VARIANTS:
+            raise ValueError("strategy must be one of %s, got %r" % (", ".join(STRATEGY_VARIANTS), self.strategy))
+        if self.pose_cell not in POSE_CELL_SOURCES:
+            raise ValueError("pose_cell must be one of %s, got %r" % (", ".join(POSE_CELL_SOURCES), self.pose_cell))
+        if not self.loop_rate_hz > 0:
+            raise ValueError("loop_rate_hz must be positive")
+
+
+def config_dir() -> pathlib.Path:
+    """The package's folder of shipped settings files."""
+    return pathlib.Path(__file__).resolve().parents[2] / "config"
+
+
+def _build(cls, data: Any, where: str):
+    if not isinstance(data, dict):
+        raise ConfigError("%s: expected a mapping, got %s" % (where, type(data).__name__))
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    kwargs: Dict[str, Any] = {}
+    for key, value in data.items():
+        if key not in fields:
+            raise ConfigError("%s: unknown key '%s' (known: %s)" % (where, key, ", ".join(fields)))
+        kind = hints[key]
+        key_where = "%s.%s" % (where, key) if not where.endswith(":") else "%s %s" % (where, key)
+        if dataclasses.is_dataclass(kind):
+            kwargs[key] = _build(kind, value, key_where)
+        elif kind is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError("%s: expected a number, got %r" % (key_where, value))
+            kwargs[key] = float(value)
+        elif kind is str:
+            if not isinstance(value, str):
+                raise ConfigError("%s: expected a string, got %r" % (key_where, value))
+            kwargs[key] = value
+        elif kind is bool:
+            if not isinstance(value, bool):
+                raise ConfigError("%s: expected true or false, got %r" % (key_where, value))
+            kwargs[key] = value
+        else:  # pragma: no cover - every field type is handled above
+            raise TypeError("unsupported settings field type %r" % kind)
+    try:
+        return cls(**kwargs)
+    except ValueError as err:
+        raise ConfigError("%s: %s" % (where, err)) from None
+
+
+def parse_navigation_config(data: Any, source: str = "<settings>") -> NavigationConfig:
+    return _build(NavigationConfig, {} if data is None else data, source + ":")
+
+
+def load_navigation_config(name_or_path: Union[str, os.PathLike] = "navigation") -> NavigationConfig:
+    """Load a shipped preset by name ('navigation', 'navigation_as_run') or a YAML file by path."""
+    text_name = os.fspath(name_or_path)
+    path = pathlib.Path(text_name)
+    if not (text_name.endswith((".yaml", ".yml")) or os.sep in text_name):
+        path = config_dir() / (text_name + ".yaml")
+        if not path.is_file():
+            known = sorted(p.stem for p in config_dir().glob("navigation*.yaml"))
+            raise ConfigError("unknown navigation settings '%s' (known: %s, or a path to a .yaml file)"
+                              % (text_name, ", ".join(known)))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ConfigError("%s: cannot read navigation settings: %s" % (path, err)) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ConfigError("%s: invalid YAML: %s" % (path, str(err).replace("\n", " "))) from None
+    return parse_navigation_config(data, str(path))
