@@ -7,12 +7,15 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
-  <exec_depend>cv_bridge</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <!-- cv2 >= 4.7 (cv2.aruco.ArucoDetector): the pinned opencv-python-headless of requirements.txt in the venv -->
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>uav4pe_environments</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
+  <exec_depend>uav4pe_navigation</exec_depend>
   <test_depend>rostest</test_depend>
 </package>
