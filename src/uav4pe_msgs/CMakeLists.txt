@@ -7,7 +7,10 @@ add_message_files(
   FILES
   Action.msg
   Map.msg
+  MarkerDetection.msg
+  MarkerDetectionArray.msg
   MissionState.msg
+  SurfaceObservation.msg
 )
 add_service_files(
   FILES
