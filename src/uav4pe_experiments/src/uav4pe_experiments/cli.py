@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import os
 import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
@@ -35,6 +36,79 @@ def _timestamp(now: Optional[datetime.datetime] = None) -> str:
 
 def _stderr(message: str) -> None:
     print(message, file=sys.stderr)
+
+
+# ------------------------------------------------------------------------------------------------ run
+
+def make_backend(workers: Optional[int], scheduler: Optional[str]):
+    from uav4pe_experiments import campaign
+    if scheduler:
+        return campaign.DaskBackend(scheduler)
+    count = workers if workers is not None else (os.cpu_count() or 1)
+    if count < 1:
+        raise UsageError(f'--workers must be at least 1, got {count}')
+    return campaign.LocalBackend(count)
+
+
+def progress_printer(quiet: bool, description: str):
+    """A tqdm bar fed by CampaignProgress: runs present, ETA, running success rate, failures."""
+    from tqdm import tqdm
+    state = {}
+
+    def update(progress) -> None:
+        bar = state.get('bar')
+        if bar is None:
+            bar = state['bar'] = tqdm(total=progress.total, initial=progress.already_done, desc=description,
+                                      unit=' runs', file=sys.stderr, disable=quiet, dynamic_ncols=True,
+                                      smoothing=0.05)
+        bar.n = progress.present
+        postfix = f'success {100.0 * progress.success_rate:.1f} %'
+        if progress.failed:
+            postfix += f', {progress.failed} failed'
+        bar.set_postfix_str(postfix, refresh=False)
+        bar.refresh()
+
+    def close() -> None:
+        if 'bar' in state:
+            state['bar'].close()
+    return update, close
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from uav4pe_experiments import campaign
+    if args.resume is not None:
+        if args.conf:
+            raise UsageError('run: --resume continues a campaign as planned; do not give --conf with it')
+        manifest = campaign.load_manifest(Path(args.resume) if args.resume else Path(args.out))
+        campaign.mode_spec(manifest.mode)
+    else:
+        if not args.conf:
+            raise UsageError('run: give --conf NAME|FILE ... (or all), or --resume')
+        manifest = campaign.plan_campaign(Path(args.out), args.conf, args.maps, args.runs, args.mode, args.seed,
+                                          args.max_run_time, datetime.datetime.now())
+    backend = make_backend(args.workers, args.scheduler)
+    print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
+          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}',
+          file=sys.stderr)
+    update, close = progress_printer(args.quiet, 'runs')
+    try:
+        progress = campaign.run_campaign(manifest, backend, update)
+    except KeyboardInterrupt:
+        close()
+        _stderr(f'interrupted; results so far are kept. Continue with: uav4pe-experiments run --resume '
+                f'{manifest.path}')
+        return 130
+    close()
+    rate = progress.done / progress.elapsed_s if progress.elapsed_s > 0 else float('nan')
+    print(f'{progress.present} of {progress.total} runs present ({progress.done} run now in '
+          f'{progress.elapsed_s:.1f} s, {rate:.2f} runs/s); success rate {100.0 * progress.success_rate:.1f} %; '
+          f'data in {manifest.root}')
+    if progress.failed:
+        for message in progress.errors[:5]:
+            _stderr(f'failed run: {message}')
+        _stderr(f'{progress.failed} run(s) failed (see *_error.txt); retry them with --resume {manifest.path}')
+        return 1
+    return 0
 
 
 # ------------------------------------------------------------------------------------------------ extract
@@ -156,6 +230,23 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='uav4pe-experiments', description=__doc__.split('\n')[0])
     sub = parser.add_subparsers(dest='command', required=True)
+
+    p = sub.add_parser('run', help='run configurations x maps x runs (local pool or Dask), resumable')
+    p.add_argument('--conf', nargs='+', metavar='NAME|FILE', help="shipped configuration names, YAML/INI files, "
+                   "or 'all' (every shipped configuration)")
+    p.add_argument('--maps', nargs='+', default=['all'], help="map names or 'all' (default: the four maps)")
+    p.add_argument('--runs', type=int, default=12, help='repetitions per configuration and map (default 12)')
+    p.add_argument('--mode', default='sim', help='sim (headless simulator, default), ros-sim or emulation')
+    p.add_argument('--max-run-time', type=float, metavar='S',
+                   help="seconds of mission time per run (default: each configuration's longest max_run_time_s)")
+    p.add_argument('--seed', type=int, default=0, help='base seed; run seeds derive from (seed, conf, map, run)')
+    p.add_argument('--workers', type=int, help='local worker processes (default: the number of CPUs)')
+    p.add_argument('--scheduler', metavar='tcp://HOST:PORT', help='run on this Dask distributed scheduler')
+    p.add_argument('--out', default='data', help='data root (default ./data): <out>/<type>/<conf>/Exp-<time>/')
+    p.add_argument('--resume', nargs='?', const='', metavar='MANIFEST',
+                   help='continue an interrupted campaign (its campaign-*.json, default the newest in --out)')
+    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    p.set_defaults(func=cmd_run)
 
     p = sub.add_parser('extract', help='results CSV (Table 3 columns) from data folders or the 2022 logs')
     p.add_argument('data', nargs='*', help='campaign data folders written by run (any level below data/)')

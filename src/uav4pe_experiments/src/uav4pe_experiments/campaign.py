@@ -1,0 +1,586 @@
+"""Campaigns: configurations x maps x repetitions, run on a backend, resumable and loss-free.
+
+Layout (as the original's ``run_experiment.py``)::
+
+    <out>/<type>/<conf>/Exp-<yy-mm-ddTHH-MM-SS>/
+        <conf>.yaml                          copy of the configuration the runs used
+        times.txt                            start, end, duration and maxRunTime (written when complete)
+        <map>/<map>_logRun_N<k>_.jsonl       each run's event log
+        <map>/<map>_logRun_N<k>_result.json  each run's result (with the results-CSV row under "csv_row")
+    <out>/campaign-<yy-mm-ddTHH-MM-SS>.json  the manifest: what the campaign is, used by --resume
+
+Guarantees:
+
+* **Seeds** derive from (base seed, configuration name, map name, run index) only, so results do not depend on
+  the worker count, the backend or the order runs finish in.
+* **Atomic results**: workers return the log and the result to this process, which writes each to a temporary
+  file and renames it (log first, result last). A run is done exactly when its result file exists; a run
+  interrupted half-way leaves nothing that looks done.
+* **Resume**: the manifest rebuilds the same runs; those with a result are skipped, so after any interruption
+  (Ctrl-C, kill) ``--resume`` ends with every run present exactly once. A run executed twice (a Dask task retried
+  after its worker died) writes identical bytes to the same file.
+* **Flat memory**: runs are generated lazily and submitted through a bounded window; only counters are kept.
+
+Modes are a dispatch table (``MODES``): ``sim`` (headless mission simulator) is implemented here; the ROS
+simulation and emulation modes register their runners when they exist.
+"""
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import functools
+import hashlib
+import json
+import os
+import shutil
+import signal
+import tempfile
+import time
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
+
+from uav4pe_experiments.errors import InputError
+from uav4pe_experiments.extract import ACTION_PREFIXES, CSV_COLUMNS, RESULT_SUFFIX
+
+MANIFEST_FORMAT = 'uav4pe-experiments/campaign/1'
+RESULT_FORMAT = 'uav4pe-experiments/run-result/1'
+LOG_SUFFIX = '_.jsonl'
+
+
+class CampaignError(InputError):
+    """A campaign that cannot be planned or resumed (unknown names, bad manifest, ...)."""
+
+
+# ------------------------------------------------------------------------------------------------ modes
+
+@dataclass(frozen=True)
+class ModeSpec:
+    """A way to run one mission. ``runner(spec, config, grid_map, workdir) -> (result dict, log path)``."""
+
+    name: str
+    experiment_type: str  # the data/<type>/ folder and the CSV's type column
+    runner: Optional[Callable[..., Tuple[Dict[str, Any], Path]]]
+    unavailable: str = ''  # why the mode cannot run yet (shown as the error)
+
+
+def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
+    """Headless lock-step mission simulation (uav4pe_experiments.simulator) with the configuration's policy."""
+    from uav4pe_mission_planner.policy import make_policy
+
+    from uav4pe_experiments import simulator
+    result = simulator.run_mission(conf=spec.conf, map_name=grid_map, seed=spec.seed, out_dir=workdir,
+                                   max_run_time_s=spec.max_run_time_s, policy=make_policy(config, spec.seed),
+                                   run_name='run')
+    return result.to_record(), workdir / str(result.eventLog)
+
+
+MODES: Dict[str, ModeSpec] = {
+    'sim': ModeSpec('sim', 'simulation', _run_sim),
+    'ros-sim': ModeSpec('ros-sim', 'simulation', None,
+                        'mode ros-sim (ROS nodes with the uavasr-style emulator) is not available yet: it plugs in '
+                        'with the ROS simulation launch files; use --mode sim'),
+    'emulation': ModeSpec('emulation', 'emulation', None,
+                          'mode emulation (PX4 SITL over MAVLink) is not available yet: it plugs in with the '
+                          'emulation harness; use --mode sim'),
+}
+
+
+def register_mode(mode: ModeSpec) -> None:
+    """Install (or replace) a mode; the runner must be importable by workers (a module-level function)."""
+    MODES[mode.name] = mode
+
+
+def mode_spec(name: str) -> ModeSpec:
+    if name not in MODES:
+        raise CampaignError(f'unknown mode {name!r}: expected one of {", ".join(MODES)}')
+    mode = MODES[name]
+    if mode.runner is None:
+        raise CampaignError(mode.unavailable or f'mode {name} is not available')
+    return mode
+
+
+# ------------------------------------------------------------------------------------------------ runs
+
+def derive_seed(base_seed: int, conf: str, map_name: str, run_index: int) -> int:
+    """A 63-bit seed from (base seed, conf, map, run): stable across processes, machines and Python versions."""
+    digest = hashlib.sha256(f'{int(base_seed)}|{conf}|{map_name}|{int(run_index)}'.encode('utf-8')).digest()
+    return int.from_bytes(digest[:8], 'big') >> 1
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything a worker needs for one run (no shared file system needed: the config travels as text)."""
+
+    mode: str
+    experiment_type: str
+    conf: str
+    config_text: str
+    config_suffix: str
+    map_name: str
+    run_index: int
+    seed: int
+    max_run_time_s: float
+    exp_dir: str  # relative to the campaign output root: <type>/<conf>/Exp-<stamp>
+
+    @property
+    def key(self) -> str:
+        return f'{self.exp_dir}/{self.map_name}/{self.run_index}'
+
+    @property
+    def stem(self) -> str:
+        return f'{self.map_name}/{self.map_name}_logRun_N{self.run_index}'
+
+    def result_path(self, root: Path) -> Path:
+        return Path(root) / self.exp_dir / (self.stem + RESULT_SUFFIX)
+
+    def log_path(self, root: Path) -> Path:
+        return Path(root) / self.exp_dir / (self.stem + LOG_SUFFIX)
+
+    def describe(self) -> Dict[str, Any]:
+        fields = dataclasses.asdict(self)
+        del fields['config_text']
+        return fields
+
+
+@dataclass
+class RunPayload:
+    """What a worker sends back: the result document (JSON text) and the compressed log."""
+
+    key: str
+    result_json: str
+    log_zlib: bytes
+    success: bool
+    error: str = ''
+
+
+@functools.lru_cache(maxsize=64)
+def _load_config_text(text: str, suffix: str, name: str):
+    from uav4pe_mission_planner.config import load_config
+    with tempfile.TemporaryDirectory(prefix='uav4pe-conf-') as folder:
+        path = Path(folder) / f'{name}{suffix}'
+        path.write_text(text, encoding='utf-8')
+        return load_config(path)
+
+
+@functools.lru_cache(maxsize=16)
+def _load_map(name: str):
+    from uav4pe_environments.maps import load_map
+    return load_map(name)
+
+
+def csv_row(spec: RunSpec, exp_folder: str, mission: Dict[str, Any]) -> Dict[str, Any]:
+    """The results-CSV row of one run, from a mode's result record (the metrics schema's Table 3 keys)."""
+    sequence = [int(a) for a in mission['actionSequence']]
+    return {
+        'type': spec.experiment_type, 'conf': spec.conf, 'expFolder': exp_folder, 'map': spec.map_name,
+        'expNumber': spec.run_index, 'targetFound': int(mission['targetFound']),
+        'exploredArea': float(mission['exploredArea']), 'takeoffsCount': int(mission['takeoffsCount']),
+        'actionsTotal': len(sequence),
+        'actionsCount': [sequence.count(code) for code in range(len(ACTION_PREFIXES))],
+        'actionSequence': sequence,
+    }
+
+
+def execute_run(spec: RunSpec) -> RunPayload:
+    """Run one mission in a private temporary folder and return its result and log (runs on a worker)."""
+    mode = mode_spec(spec.mode)
+    config = _load_config_text(spec.config_text, spec.config_suffix, spec.conf)
+    grid_map = _load_map(spec.map_name)
+    with tempfile.TemporaryDirectory(prefix='uav4pe-run-') as folder:
+        mission, log_path = mode.runner(spec, config, grid_map, Path(folder))
+        log_bytes = Path(log_path).read_bytes() if Path(log_path).is_file() else b''
+    mission = dict(mission, eventLog=spec.log_path(Path('.')).name)  # the name it gets in the data folder
+    row = csv_row(spec, Path(spec.exp_dir).name, mission)
+    document = {'format': RESULT_FORMAT, 'run': spec.describe(), 'csv_row': row, 'mission': mission}
+    return RunPayload(spec.key, json.dumps(document, indent=1, sort_keys=True) + '\n', zlib.compress(log_bytes, 6),
+                      row['exploredArea'] == 100)
+
+
+def _ignore_sigint() -> None:
+    """Pool workers leave Ctrl-C to the parent, which cancels the campaign cleanly."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+# ------------------------------------------------------------------------------------------------ files
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temp_name = tempfile.mkstemp(prefix='.' + path.name + '.', dir=path.parent)
+    try:
+        with os.fdopen(handle, 'wb') as out:
+            out.write(data)
+            out.flush()
+            os.fsync(out.fileno())
+        os.replace(temp_name, path)
+    except BaseException:
+        if os.path.exists(temp_name):
+            os.unlink(temp_name)
+        raise
+
+
+def store_payload(root: Path, spec: RunSpec, payload: RunPayload) -> None:
+    """Write the log, then the result (the result's presence is what marks the run done)."""
+    atomic_write_bytes(spec.log_path(root), zlib.decompress(payload.log_zlib))
+    atomic_write_bytes(spec.result_path(root), payload.result_json.encode('utf-8'))
+
+
+def read_done(root: Path, spec: RunSpec) -> Optional[bool]:
+    """None if the run has no valid result yet, else whether it was a success."""
+    path = spec.result_path(root)
+    if not path.is_file():
+        return None
+    try:
+        document = json.loads(path.read_text(encoding='utf-8'))
+        return document['csv_row']['exploredArea'] == 100
+    except (ValueError, KeyError, TypeError):
+        return None  # cannot happen with atomic writes; a damaged file is simply run again
+
+
+# ------------------------------------------------------------------------------------------------ plan
+
+def timestamp(now: datetime.datetime) -> str:
+    return now.strftime('%y-%m-%dT%H-%M-%S')
+
+
+@dataclass
+class ConfEntry:
+    name: str
+    source: str          # where the configuration was read from
+    copy: str            # relative path of the copy in the Exp folder
+    exp_dir: str         # relative: <type>/<conf>/Exp-<stamp>
+    max_run_time_s: float
+
+
+@dataclass
+class Manifest:
+    """What a campaign is; enough to regenerate every RunSpec (so --resume needs nothing else)."""
+
+    created: str
+    mode: str
+    experiment_type: str
+    base_seed: int
+    runs: int
+    maps: List[str]
+    confs: List[ConfEntry]
+    path: Path = dataclasses.field(default=Path(), compare=False)
+
+    @property
+    def root(self) -> Path:
+        return self.path.parent
+
+    @property
+    def total_runs(self) -> int:
+        return len(self.confs) * len(self.maps) * self.runs
+
+    def to_json(self) -> str:
+        data = dataclasses.asdict(self)
+        del data['path']
+        data['format'] = MANIFEST_FORMAT
+        return json.dumps(data, indent=1) + '\n'
+
+    def specs(self) -> Iterator[RunSpec]:
+        """Every run, in the original's loop order (run outer, map inner), one configuration after another."""
+        for conf in self.confs:
+            copy_path = self.root / conf.copy
+            try:
+                text = copy_path.read_text(encoding='utf-8')
+            except OSError as exc:
+                raise CampaignError(f'{copy_path}: configuration copy unreadable: {exc.strerror}')
+            for run_index in range(self.runs):
+                for map_name in self.maps:
+                    yield RunSpec(self.mode, self.experiment_type, conf.name, text, copy_path.suffix, map_name,
+                                  run_index, derive_seed(self.base_seed, conf.name, map_name, run_index),
+                                  conf.max_run_time_s, conf.exp_dir)
+
+
+def load_manifest(path: Path) -> Manifest:
+    path = Path(path)
+    if path.is_dir():
+        candidates = sorted(path.glob('campaign-*.json'))
+        if not candidates:
+            raise CampaignError(f'{path}: no campaign-*.json manifest to resume')
+        path = candidates[-1]
+    try:
+        data = json.loads(path.read_text(encoding='utf-8'))
+    except OSError as exc:
+        raise CampaignError(f'{path}: cannot read the campaign manifest: {exc.strerror}')
+    except json.JSONDecodeError as exc:
+        raise CampaignError(f'{path}:{exc.lineno}: campaign manifest is not valid JSON: {exc.msg}')
+    if not isinstance(data, dict) or data.get('format') != MANIFEST_FORMAT:
+        raise CampaignError(f'{path}: not a campaign manifest (key format is not {MANIFEST_FORMAT!r})')
+    try:
+        confs = [ConfEntry(**entry) for entry in data['confs']]
+        return Manifest(data['created'], data['mode'], data['experiment_type'], int(data['base_seed']),
+                        int(data['runs']), list(data['maps']), confs, path)
+    except (KeyError, TypeError) as exc:
+        raise CampaignError(f'{path}: campaign manifest lacks or mistypes key {exc}')
+
+
+def resolve_maps(names: Sequence[str]) -> List[str]:
+    from uav4pe_environments.maps import MapError, PUBLISHED_MAPS, load_map
+    if not names or list(names) == ['all']:
+        return list(PUBLISHED_MAPS)
+    resolved = []
+    for name in names:
+        try:
+            load_map(name)
+        except MapError as exc:
+            raise CampaignError(f'--maps: {exc}')
+        if os.sep in name or name.endswith('.map'):
+            raise CampaignError(f'--maps {name}: give a shipped map name (workers load maps by name)')
+        resolved.append(name)
+    if len(set(resolved)) != len(resolved):
+        raise CampaignError('--maps: a map is listed twice')
+    return resolved
+
+
+def resolve_conf(name_or_path: str):
+    """(MissionConfig, source file) for a shipped configuration name or a YAML/INI file."""
+    from uav4pe_mission_planner.config import ConfigError, config_dir, load_config, shipped_config_paths
+    path = Path(name_or_path)
+    is_file_name = os.sep in name_or_path or path.suffix.lower() in ('.yaml', '.yml', '.cfg', '.ini')
+    if not is_file_name:
+        shipped = config_dir() / f'{name_or_path}.yaml'
+        if not shipped.is_file():
+            names = ', '.join(p.stem for p in shipped_config_paths())
+            raise CampaignError(f'--conf: unknown configuration {name_or_path!r} (shipped: {names}; or give a '
+                                f'.yaml/.cfg file)')
+        path = shipped
+    try:
+        return load_config(path), path
+    except ConfigError as exc:
+        raise CampaignError(str(exc))
+
+
+def shipped_conf_names() -> List[str]:
+    from uav4pe_mission_planner.config import shipped_config_paths
+    return [p.stem for p in shipped_config_paths()]
+
+
+def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: int, mode: str, base_seed: int,
+                  max_run_time_s: Optional[float], now: datetime.datetime) -> Manifest:
+    """Validate everything, create the Exp folders with the configuration copies, write the manifest."""
+    mode_info = mode_spec(mode)
+    if runs < 1:
+        raise CampaignError(f'--runs must be at least 1, got {runs}')
+    if max_run_time_s is not None and not max_run_time_s > 0:
+        raise CampaignError(f'--max-run-time must be positive, got {max_run_time_s}')
+    map_names = resolve_maps(maps)
+    names = shipped_conf_names() if list(confs) == ['all'] else list(confs)
+    if not names:
+        raise CampaignError('--conf: give at least one configuration (a shipped name, a file, or all)')
+    loaded = [resolve_conf(name) for name in names]
+    seen = [config.name for config, _ in loaded]
+    if len(set(seen)) != len(seen):
+        raise CampaignError(f'--conf: configuration names repeat: {", ".join(seen)}')
+    out = Path(out)
+    stamp_time = now
+    while True:  # one Exp folder name per campaign; never reuse an existing one
+        stamp = timestamp(stamp_time)
+        manifest_path = out / f'campaign-{stamp}.json'
+        clash = manifest_path.exists() or any(
+            (out / mode_info.experiment_type / config.name / f'Exp-{stamp}').exists() for config, _ in loaded)
+        if not clash:
+            break
+        stamp_time += datetime.timedelta(seconds=1)
+    entries = []
+    for config, source in loaded:
+        exp_dir = f'{mode_info.experiment_type}/{config.name}/Exp-{stamp}'
+        copy = f'{exp_dir}/{config.name}{source.suffix}'
+        (out / exp_dir).mkdir(parents=True, exist_ok=False)
+        shutil.copyfile(source, out / copy)
+        run_time = max_run_time_s if max_run_time_s is not None else max(config.max_run_time_s)
+        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time)))
+    manifest = Manifest(stamp_time.isoformat(timespec='seconds'), mode, mode_info.experiment_type, int(base_seed),
+                        int(runs), map_names, entries, manifest_path)
+    atomic_write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
+    return manifest
+
+
+# ------------------------------------------------------------------------------------------------ backends
+
+class LocalBackend:
+    """A process pool (``workers`` > 1) or this process (``workers`` == 1, for debugging and profiling)."""
+
+    def __init__(self, workers: int):
+        import concurrent.futures
+        self.workers = max(1, int(workers))
+        self._futures = concurrent.futures
+        self._pool = None
+        if self.workers > 1:
+            self._pool = concurrent.futures.ProcessPoolExecutor(self.workers, initializer=_ignore_sigint)
+
+    @property
+    def window(self) -> int:
+        return 2 * self.workers
+
+    def submit(self, spec: RunSpec):
+        if self._pool is None:
+            future = self._futures.Future()
+            try:
+                future.set_result(execute_run(spec))
+            except Exception as exc:  # reported per run by the campaign loop
+                future.set_exception(exc)
+            return future
+        return self._pool.submit(execute_run, spec)
+
+    def wait_any(self, futures: Iterable):
+        done, _ = self._futures.wait(list(futures), return_when=self._futures.FIRST_COMPLETED)
+        return done
+
+    def close(self, cancel: bool = False) -> None:
+        if self._pool is None:
+            return
+        if cancel:
+            processes = list(getattr(self._pool, '_processes', {}).values())
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:  # runs in flight are lost on purpose: --resume reruns them
+                if process.is_alive():
+                    process.terminate()
+            for process in processes:
+                process.join(timeout=5)
+        else:
+            self._pool.shutdown(wait=True)
+
+
+class DaskBackend:
+    """A Dask distributed cluster; tasks of a worker that dies are rescheduled by the scheduler, failures retried."""
+
+    def __init__(self, address: str, retries: int = 2, connect_timeout_s: float = 10.0):
+        try:
+            from distributed import Client
+        except ImportError:  # pragma: no cover - distributed is a pinned dependency
+            raise CampaignError('--scheduler needs the distributed package (see requirements.txt)')
+        try:
+            self.client = Client(address, timeout=f'{connect_timeout_s}s')
+        except (OSError, TimeoutError) as exc:
+            raise CampaignError(f'--scheduler {address}: cannot connect to a Dask scheduler: {exc}')
+        self.retries = retries
+        self._workers = max(1, sum(self.client.nthreads().values()))
+
+    @property
+    def window(self) -> int:
+        return 2 * self._workers + 2
+
+    def submit(self, spec: RunSpec):
+        # key per run: a duplicate submission (e.g. after a reconnect) is the same task
+        return self.client.submit(execute_run, spec, key=f'uav4pe-run-{hashlib.sha1(spec.key.encode()).hexdigest()}',
+                                  retries=self.retries, pure=False)
+
+    def wait_any(self, futures: Iterable):
+        from distributed import wait
+        return wait(list(futures), return_when='FIRST_COMPLETED').done
+
+    def close(self, cancel: bool = False) -> None:
+        self.client.close()
+
+
+# ------------------------------------------------------------------------------------------------ loop
+
+@dataclass
+class CampaignProgress:
+    """Counters shown by the progress bar and returned at the end."""
+
+    total: int
+    already_done: int = 0
+    done: int = 0
+    successes: int = 0
+    failed: int = 0
+    errors: List[str] = dataclasses.field(default_factory=list)
+    started_s: float = 0.0
+    elapsed_s: float = 0.0
+
+    @property
+    def present(self) -> int:
+        return self.already_done + self.done
+
+    @property
+    def success_rate(self) -> float:
+        return self.successes / self.present if self.present else 0.0
+
+
+def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignProgress], None] = lambda p: None,
+                 clock: Callable[[], float] = time.monotonic, should_stop: Callable[[], bool] = lambda: False,
+                 wall_clock: Callable[[], datetime.datetime] = datetime.datetime.now) -> CampaignProgress:
+    """Run every run of the manifest that has no result yet; returns the counters.
+
+    A run that raises is recorded in ``errors`` (and an ``_error.txt`` beside where its result would be) and
+    left without a result, so ``--resume`` tries it again; the other runs go on.
+    """
+    root = manifest.root
+    _remove_stale_temporaries(manifest)
+    progress = CampaignProgress(total=manifest.total_runs, started_s=clock())
+    start_time = wall_clock()
+    for spec in manifest.specs():  # count what an earlier invocation finished (results are tiny JSON files)
+        done = read_done(root, spec)
+        if done is not None:
+            progress.already_done += 1
+            progress.successes += int(done)
+    on_progress(progress)
+    in_flight: Dict[Any, RunSpec] = {}
+    todo = (spec for spec in manifest.specs() if read_done(root, spec) is None)
+    exhausted = False
+    try:
+        while True:
+            while not exhausted and len(in_flight) < backend.window and not should_stop():
+                spec = next(todo, None)
+                if spec is None:
+                    exhausted = True
+                    break
+                in_flight[backend.submit(spec)] = spec
+            if not in_flight:
+                break
+            for future in backend.wait_any(in_flight):
+                spec = in_flight.pop(future)
+                try:
+                    payload = future.result()
+                except Exception as exc:  # the run failed on the worker: keep going, report at the end
+                    progress.failed += 1
+                    message = f'{spec.key}: {type(exc).__name__}: {exc}'
+                    progress.errors.append(message)
+                    error_path = spec.result_path(root).with_name(spec.result_path(root).name.replace(
+                        RESULT_SUFFIX, '_error.txt'))
+                    atomic_write_bytes(error_path, (message + '\n').encode('utf-8'))
+                    continue
+                store_payload(root, spec, payload)
+                progress.done += 1
+                progress.successes += int(payload.success)
+            progress.elapsed_s = clock() - progress.started_s
+            on_progress(progress)
+            if should_stop() and not in_flight:
+                break
+    except BaseException:
+        backend.close(cancel=True)
+        raise
+    backend.close()
+    progress.elapsed_s = clock() - progress.started_s
+    if progress.present == progress.total:
+        _write_times(manifest, start_time, wall_clock())
+    return progress
+
+
+def _remove_stale_temporaries(manifest: Manifest) -> None:
+    """Temporary files of writes cut short by a kill (never mistaken for results, but not worth keeping)."""
+    for conf in manifest.confs:
+        for map_name in manifest.maps:
+            folder = manifest.root / conf.exp_dir / map_name
+            if folder.is_dir():
+                for path in folder.glob(f'.{map_name}_logRun_N*'):
+                    path.unlink()
+
+
+def _write_times(manifest: Manifest, start: datetime.datetime, end: datetime.datetime) -> None:
+    """The original's times.txt in each Exp folder (of this invocation; a resumed campaign's last part)."""
+    for conf in manifest.confs:
+        text = (f'Experiment start time: {start}\nExperiment  end  time: {end}\n'
+                f'Experiment  Duration:  {end - start}\nExperiment  maxRunTime:  {conf.max_run_time_s:g}\n')
+        atomic_write_bytes(manifest.root / conf.exp_dir / 'times.txt', text.encode('utf-8'))
+
+
+def result_rows(root: Path) -> Iterator[Dict[str, Any]]:
+    """The csv_row of every result below ``root`` (for tests and quick looks)."""
+    for path in sorted(Path(root).rglob('*' + RESULT_SUFFIX)):
+        yield json.loads(path.read_text(encoding='utf-8'))['csv_row']
+

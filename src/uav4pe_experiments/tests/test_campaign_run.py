@@ -1,0 +1,169 @@
+"""Campaigns: layout, seeds, mode dispatch, bad names, resume after an interruption, worker-count independence."""
+import datetime
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from uav4pe_experiments import campaign, cli, extract
+from uav4pe_experiments.campaign import CampaignError
+
+NOW = datetime.datetime(2022, 9, 24, 18, 15, 45)
+SHORT_S = 120.0  # 12 decisions per run: enough to differ between seeds, fast enough for tests
+
+
+def _plan(tmp_path, **overrides):
+    options = dict(confs=['conf7.1'], maps=['map-16A', 'map-16BD'], runs=2, mode='sim', base_seed=7,
+                   max_run_time_s=SHORT_S, now=NOW)
+    options.update(overrides)
+    return campaign.plan_campaign(tmp_path, **options)
+
+
+def _results(root):
+    """{run key: result document without the wall-clock timing}, and a check that nothing else is there."""
+    documents = {}
+    for path in sorted(root.rglob('*_result.json')):
+        document = json.loads(path.read_text())
+        del document['mission']['timing']
+        documents[str(path.relative_to(root))] = document
+    leftovers = [p for p in root.rglob('.*')]
+    assert not leftovers, leftovers
+    return documents
+
+
+def test_seeds_depend_only_on_base_conf_map_run():
+    seed = campaign.derive_seed(0, 'conf7.1', 'map-16A', 3)
+    assert seed == campaign.derive_seed(0, 'conf7.1', 'map-16A', 3)
+    assert 0 <= seed < 2 ** 63
+    others = {campaign.derive_seed(*key) for key in [(1, 'conf7.1', 'map-16A', 3), (0, 'conf8', 'map-16A', 3),
+                                                     (0, 'conf7.1', 'map-16B', 3), (0, 'conf7.1', 'map-16A', 4)]}
+    assert seed not in others and len(others) == 4
+
+
+def test_layout_manifest_and_rows(tmp_path):
+    manifest = _plan(tmp_path)
+    exp = tmp_path / 'simulation' / 'conf7.1' / 'Exp-22-09-24T18-15-45'
+    assert (exp / 'conf7.1.yaml').is_file()
+    assert manifest.path == tmp_path / 'campaign-22-09-24T18-15-45.json'
+    assert campaign.load_manifest(tmp_path) == manifest
+    progress = campaign.run_campaign(manifest, campaign.LocalBackend(1))
+    assert (progress.present, progress.done, progress.failed) == (4, 4, 0)
+    for map_name in ('map-16A', 'map-16BD'):
+        for k in range(2):
+            assert (exp / map_name / f'{map_name}_logRun_N{k}_.jsonl').stat().st_size > 0
+            assert (exp / map_name / f'{map_name}_logRun_N{k}_result.json').is_file()
+    assert 'Experiment  maxRunTime:  120' in (exp / 'times.txt').read_text()
+    rows = [r.to_row() for r in extract.read_campaign_results(tmp_path)]
+    assert [row[:5] for row in rows] == [['simulation', 'conf7.1', 'Exp-22-09-24T18-15-45', m, str(k)]
+                                         for m in ('map-16A', 'map-16BD') for k in range(2)]
+    for row in rows:
+        sequence = json.loads(row[10])
+        assert int(row[8]) == len(sequence) == 12 and json.loads(row[9]) == [sequence.count(a) for a in range(5)]
+    # a second campaign started in the same second gets the next free time stamp, never the same folder
+    assert _plan(tmp_path).confs[0].exp_dir.endswith('Exp-22-09-24T18-15-46')
+
+
+def test_resume_after_stop_gives_every_run_once_and_the_same_results(tmp_path):
+    reference = tmp_path / 'reference'
+    campaign.run_campaign(_plan(reference), campaign.LocalBackend(1))
+    interrupted = tmp_path / 'interrupted'
+    manifest = _plan(interrupted)
+    calls = {'n': 0}
+
+    def stop_after_first_run():
+        calls['n'] += 1
+        return calls['n'] > 1
+
+    first = campaign.run_campaign(manifest, campaign.LocalBackend(1), should_stop=stop_after_first_run)
+    assert first.present == 1
+    assert not list(interrupted.rglob('times.txt'))  # only a complete campaign gets its times.txt
+    resumed = campaign.run_campaign(campaign.load_manifest(interrupted), campaign.LocalBackend(1))
+    assert (resumed.already_done, resumed.done, resumed.present) == (1, 3, 4)
+    assert _results(interrupted) == _results(reference)
+    again = campaign.run_campaign(campaign.load_manifest(interrupted), campaign.LocalBackend(1))
+    assert (again.already_done, again.done) == (4, 0)
+
+
+def test_worker_count_does_not_change_results(tmp_path):
+    serial, pooled = tmp_path / 'serial', tmp_path / 'pooled'
+    campaign.run_campaign(_plan(serial, runs=1), campaign.LocalBackend(1))
+    campaign.run_campaign(_plan(pooled, runs=1), campaign.LocalBackend(2))
+    assert _results(serial) == _results(pooled)
+    different_seed = tmp_path / 'seed8'
+    campaign.run_campaign(_plan(different_seed, runs=1, base_seed=8), campaign.LocalBackend(1))
+    assert _results(different_seed) != _results(serial)
+
+
+def test_modes_are_a_dispatch_table(tmp_path):
+    with pytest.raises(CampaignError, match='mode ros-sim .* is not available yet'):
+        _plan(tmp_path, mode='ros-sim')
+    with pytest.raises(CampaignError, match='mode emulation .* is not available yet'):
+        _plan(tmp_path, mode='emulation')
+    with pytest.raises(CampaignError, match="unknown mode 'gazebo': expected one of sim, ros-sim, emulation"):
+        _plan(tmp_path, mode='gazebo')
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize('overrides, message', [
+    ({'confs': ['conf99']}, "unknown configuration 'conf99'"),
+    ({'confs': ['missing.yaml']}, 'missing.yaml: no such configuration file'),
+    ({'maps': ['map-99']}, "unknown map 'map-99'"),
+    ({'runs': 0}, '--runs must be at least 1'),
+    ({'confs': ['conf7.1', 'conf7.1']}, 'configuration names repeat'),
+])
+def test_bad_names_fail_before_anything_is_written(tmp_path, overrides, message):
+    with pytest.raises(CampaignError, match=message):
+        _plan(tmp_path, **overrides)
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_bad_manifest_is_named(tmp_path, capsys):
+    bad = tmp_path / 'campaign-22-01-01T00-00-00.json'
+    bad.write_text('{"format": "something else"}')
+    assert cli.main(['run', '--resume', str(bad)]) == cli.EXIT_BAD_INPUT
+    assert 'campaign-22-01-01T00-00-00.json: not a campaign manifest' in capsys.readouterr().err
+    assert cli.main(['run', '--conf', 'conf7.1', '--mode', 'ros-sim', '--out', str(tmp_path / 'x')]) == 2
+    assert 'mode ros-sim' in capsys.readouterr().err
+
+
+def _wait_for(condition, timeout_s, what):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        time.sleep(0.05)
+    pytest.fail(f'timed out waiting for {what}')
+
+
+@pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGKILL])
+def test_cli_run_interrupted_then_resumed(tmp_path, stop_signal):
+    """Ctrl-C (SIGINT to the process group, as a terminal sends it) or kill -9; --resume completes the set."""
+    out = tmp_path / 'data'
+    command = [sys.executable, '-m', 'uav4pe_experiments.cli', 'run', '--conf', 'conf7.1', '--maps', 'map-16A',
+               'map-16B', '--runs', '6', '--max-run-time', '720', '--workers', '2', '--out', str(out), '--quiet']
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        _wait_for(lambda: len(list(out.rglob('*_result.json'))) >= 2, 60, 'two results')
+        os.killpg(proc.pid, stop_signal)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    if stop_signal == signal.SIGINT:
+        assert proc.returncode == 130
+        assert 'Continue with: uav4pe-experiments run --resume' in err
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    present = len(list(out.rglob('*_result.json')))
+    assert 2 <= present < 12
+    assert cli.main(['run', '--resume', '--out', str(out), '--workers', '2', '--quiet']) == 0
+    results = sorted(p.name for p in out.rglob('*_result.json'))
+    assert results == sorted(f'{m}_logRun_N{k}_result.json' for m in ('map-16A', 'map-16B') for k in range(6))
+    assert len(list(out.rglob('*_.jsonl'))) == 12
+    assert not [p for p in out.rglob('*') if p.name.startswith('.')]
