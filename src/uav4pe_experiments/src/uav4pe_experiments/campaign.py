@@ -251,6 +251,7 @@ class ConfEntry:
     copy: str            # relative path of the copy in the Exp folder
     exp_dir: str         # relative: <type>/<conf>/Exp-<stamp>
     max_run_time_s: float
+    seed_name: str = ''  # name the run seeds derive from (default: the configuration name)
 
 
 @dataclass
@@ -291,7 +292,8 @@ class Manifest:
             for run_index in range(self.runs):
                 for map_name in self.maps:
                     yield RunSpec(self.mode, self.experiment_type, conf.name, text, copy_path.suffix, map_name,
-                                  run_index, derive_seed(self.base_seed, conf.name, map_name, run_index),
+                                  run_index,
+                                  derive_seed(self.base_seed, conf.seed_name or conf.name, map_name, run_index),
                                   conf.max_run_time_s, conf.exp_dir)
 
 
@@ -360,8 +362,12 @@ def shipped_conf_names() -> List[str]:
 
 
 def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: int, mode: str, base_seed: int,
-                  max_run_time_s: Optional[float], now: datetime.datetime) -> Manifest:
-    """Validate everything, create the Exp folders with the configuration copies, write the manifest."""
+                  max_run_time_s: Optional[float], now: datetime.datetime, seed_name: str = '') -> Manifest:
+    """Validate everything, create the Exp folders with the configuration copies, write the manifest.
+
+    ``seed_name`` replaces the configuration name in the seed derivation (a search gives every trial the same
+    seeds so that trials differ only by their parameters).
+    """
     mode_info = mode_spec(mode)
     if runs < 1:
         raise CampaignError(f'--runs must be at least 1, got {runs}')
@@ -392,7 +398,7 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
         (out / exp_dir).mkdir(parents=True, exist_ok=False)
         shutil.copyfile(source, out / copy)
         run_time = max_run_time_s if max_run_time_s is not None else max(config.max_run_time_s)
-        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time)))
+        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name))
     manifest = Manifest(stamp_time.isoformat(timespec='seconds'), mode, mode_info.experiment_type, int(base_seed),
                         int(runs), map_names, entries, manifest_path)
     atomic_write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
@@ -503,8 +509,12 @@ class CampaignProgress:
 
 def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignProgress], None] = lambda p: None,
                  clock: Callable[[], float] = time.monotonic, should_stop: Callable[[], bool] = lambda: False,
-                 wall_clock: Callable[[], datetime.datetime] = datetime.datetime.now) -> CampaignProgress:
+                 wall_clock: Callable[[], datetime.datetime] = datetime.datetime.now,
+                 close_when_done: bool = True) -> CampaignProgress:
     """Run every run of the manifest that has no result yet; returns the counters.
+
+    The backend is closed at the end unless ``close_when_done`` is false (a search reuses it across trials); on
+    an exception (Ctrl-C included) it is always closed, cancelling the runs in flight.
 
     A run that raises is recorded in ``errors`` (and an ``_error.txt`` beside where its result would be) and
     left without a result, so ``--resume`` tries it again; the other runs go on.
@@ -554,7 +564,8 @@ def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignPro
     except BaseException:
         backend.close(cancel=True)
         raise
-    backend.close()
+    if close_when_done:
+        backend.close()
     progress.elapsed_s = clock() - progress.started_s
     if progress.present == progress.total:
         _write_times(manifest, start_time, wall_clock())

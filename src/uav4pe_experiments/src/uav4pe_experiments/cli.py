@@ -274,6 +274,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out', help='report folder (default comparison-<time stamp>)')
     p.set_defaults(func=cmd_compare)
 
+    from uav4pe_experiments import search
+    search.add_search_parser(sub)
+
     return parser
 
 
