@@ -28,7 +28,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import yaml
 
-from .uav4pe_model import ACTION_NAMES, build_uav4pe_pomdp
+from .uav4pe_model import build_uav4pe_pomdp
 
 POLICIES = ("pomcp", "always_explore")
 BELIEF_UPDATERS = ("particle", "exact")

@@ -41,6 +41,26 @@ class PyPlanResult:
     planning_time_s: float
 
 
+def _indexed_class(base, prefix):
+    """A hashable pomdp-py State/Action/Observation subclass identified by an index."""
+
+    class Indexed(base):
+        def __init__(self, index):
+            self.index = index
+
+        def __hash__(self):
+            return self.index
+
+        def __eq__(self, other):
+            return isinstance(other, Indexed) and other.index == self.index
+
+        def __repr__(self):
+            return "%s%d" % (prefix, self.index)
+
+    Indexed.__name__ = base.__name__ + "Index"
+    return Indexed
+
+
 class TabularAgentFactory:
     """pomdp-py model classes built once per `TabularPOMDP`; `agent(particles)` makes a fresh Agent."""
 
@@ -53,45 +73,9 @@ class TabularAgentFactory:
         rewards = model.R.tolist()
         n_s, n_a, n_o = model.n_states, model.n_actions, model.n_observations
 
-        class State(pomdp_py.State):
-            def __init__(self, index):
-                self.index = index
-
-            def __hash__(self):
-                return self.index
-
-            def __eq__(self, other):
-                return isinstance(other, State) and other.index == self.index
-
-            def __repr__(self):
-                return "S%d" % self.index
-
-        class ActionT(pomdp_py.Action):
-            def __init__(self, index):
-                self.index = index
-
-            def __hash__(self):
-                return self.index
-
-            def __eq__(self, other):
-                return isinstance(other, ActionT) and other.index == self.index
-
-            def __repr__(self):
-                return "A%d" % self.index
-
-        class Observation(pomdp_py.Observation):
-            def __init__(self, index):
-                self.index = index
-
-            def __hash__(self):
-                return self.index
-
-            def __eq__(self, other):
-                return isinstance(other, Observation) and other.index == self.index
-
-            def __repr__(self):
-                return "O%d" % self.index
-
+        State = _indexed_class(pomdp_py.State, "S")
+        ActionT = _indexed_class(pomdp_py.Action, "A")
+        Observation = _indexed_class(pomdp_py.Observation, "O")
         states = [State(i) for i in range(n_s)]
         actions = [ActionT(i) for i in range(n_a)]
         observations = [Observation(i) for i in range(n_o)]
