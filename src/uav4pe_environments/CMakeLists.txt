@@ -5,6 +5,8 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
+catkin_install_python(PROGRAMS scripts/camera DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 endif()

@@ -1,0 +1,30 @@
+# Settings of the vision node (uav4pe_vision.config documents every key). The values are the defaults: the
+# emulator's camera (the original Gazebo oak_d_RGB: 256x192, hfov 1.166746 rad) and the thresholds calibrated on
+# the emulator's ground with `python -m uav4pe_vision.calibrate`. For a real camera, set transport and let
+# camera_info provide the model; re-measure the HSV boxes on the real carpets.
+transport: raw              # raw (sensor_msgs/Image) | compressed (sensor_msgs/CompressedImage)
+max_frame_age_s: 0.5        # drop frames older than this (ROS time) instead of processing them late
+max_pose_age_s: 0.1         # a pose further than this from the image stamp does not locate markers
+annotated_rate_hz: 5.0      # annotated jpeg images per second at most (only while someone subscribes)
+jpeg_quality: 80
+use_camera_info: true       # take the camera model from camera_info once it arrives
+width_px: 256               # camera model until camera_info arrives
+height_px: 192
+hfov_rad: 1.166746
+camera_offset_body_m: [0.0, 0.0, 0.0]
+ground_z_m: 0.0
+cell_size_m: 0.25
+start_cell: [8, 8]
+surface:
+  roi_fraction: 0.3               # central window: 30 % of the width and height (about 0.47 x 0.36 m at 1.2 m)
+  dangerous_min_fraction: 0.2     # DANGEROUS when at least 20 % of the window is red
+  safe_min_fraction: 0.6          # SAFE when at least 60 % is green (and less than 20 % red)
+  red: [165, 10, 110, 40]         # [hue_low, hue_high, saturation_min, value_min]; hue wraps through 0
+  green: [45, 85, 100, 40]
+markers:
+  dictionary: DICT_5X5_250
+  target_id: 0
+  marker_length_m: 0.2
+  size_tolerance: 0.5
+  min_perimeter_rate: 0.1
+  subpixel: true

@@ -1,0 +1,86 @@
+"""The vision settings loader and the frame/pose bookkeeping of the node (no ROS master)."""
+import pathlib
+import threading
+
+import pytest
+import yaml
+
+from uav4pe_vision.config import VisionConfigError, load_settings
+from uav4pe_vision.pipeline import VisionConfig
+from uav4pe_vision.stream import LatestSlot, PoseHistory
+from uav4pe_vision.surface import HsvBox
+
+CONFIG_FILE = pathlib.Path(__file__).resolve().parents[1] / "config" / "vision.yaml"
+
+
+def test_shipped_yaml_equals_the_code_defaults():
+    settings, vision = load_settings(yaml.safe_load(CONFIG_FILE.read_text()), str(CONFIG_FILE))
+    defaults_settings, defaults_vision = load_settings({})
+    assert settings == defaults_settings
+    assert vision == defaults_vision == VisionConfig()
+
+
+def test_values_are_taken_and_typed():
+    settings, vision = load_settings({"transport": "compressed", "width_px": 416, "height_px": 416,
+                                      "surface": {"red": [160, 8, 120, 60], "roi_fraction": 0.5},
+                                      "markers": {"target_id": 3, "dictionary": "DICT_5X5_50"},
+                                      "start_cell": [7, 9]})
+    assert settings.transport == "compressed" and settings.camera().width_px == 416
+    assert vision.surface.red == HsvBox(160, 8, 120, 60) and vision.surface.roi_fraction == 0.5
+    assert vision.markers.target_id == 3 and vision.start_cell == (7, 9)
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"colour": 1}, "unknown key\\(s\\) colour"),
+    ({"transport": "mjpeg"}, "transport: expected 'raw' or 'compressed'"),
+    ({"width_px": 2.5}, "width_px: expected an integer"),
+    ({"max_frame_age_s": 0}, "max_frame_age_s: value 0.0 out of range"),
+    ({"use_camera_info": "yes"}, "use_camera_info: expected true or false"),
+    ({"surface": {"red": [1, 2, 3]}}, "surface.red: expected \\[hue_low"),
+    ({"surface": {"red": [0, 200, 3, 4]}}, "surface.red: HsvBox: hue limits"),
+    ({"surface": {"blue": [0, 2, 3, 4]}}, "surface.blue: unknown key"),
+    ({"markers": {"dictionary": "DICT_1X1"}}, "unknown ArUco dictionary"),
+    ({"markers": {"target_id": "0"}}, "markers.target_id: expected an integer"),
+    ({"start_cell": [8]}, "start_cell: expected \\[row, col\\]"),
+])
+def test_bad_settings_name_the_source_and_key(params, message):
+    with pytest.raises(VisionConfigError, match="^vision.yaml: .*" + message):
+        load_settings(params, "vision.yaml")
+
+
+def test_latest_slot_keeps_only_the_newest_frame_and_drops_stale_ones():
+    slot = LatestSlot()
+    slot.put(1.0, "a")
+    slot.put(2.0, "b")
+    assert slot.replaced == 1
+    assert slot.take(lambda: 2.1, max_age_s=0.5, timeout_s=0.0) == (2.0, "b")
+    assert slot.take(lambda: 2.1, max_age_s=0.5, timeout_s=0.0) is None  # nothing waiting
+    slot.put(3.0, "c")
+    assert slot.take(lambda: 4.0, max_age_s=0.5, timeout_s=0.0) is None and slot.stale == 1
+
+
+def test_latest_slot_wakes_a_waiting_worker_and_close_releases_it():
+    slot = LatestSlot()
+    got = []
+    worker = threading.Thread(target=lambda: got.append(slot.take(lambda: 0.0, 1.0, timeout_s=5.0)))
+    worker.start()
+    slot.put(0.0, "frame")
+    worker.join(timeout=5.0)
+    assert got == [(0.0, "frame")]
+    worker = threading.Thread(target=lambda: got.append(slot.take(lambda: 0.0, 1.0, timeout_s=5.0)))
+    worker.start()
+    slot.close()
+    worker.join(timeout=5.0)
+    assert not worker.is_alive() and got[-1] is None
+
+
+def test_pose_history_finds_the_nearest_stamp_and_survives_a_time_reset():
+    history = PoseHistory(capacity=5)
+    assert history.nearest(1.0) is None
+    for k in range(10):
+        history.add(0.1 * k, k)
+    assert history.nearest(0.62) == (6, pytest.approx(0.02))
+    assert history.nearest(5.0) == (9, pytest.approx(4.1))
+    assert history.nearest(0.0) == (5, pytest.approx(0.5))  # only the last 5 are kept
+    history.add(0.05, "restarted")
+    assert history.nearest(0.9) == ("restarted", pytest.approx(0.85))
