@@ -125,6 +125,10 @@ def test_yaml_syntax_error_and_empty_file(tmp_path):
         load_config(_write(tmp_path, "e.yaml", "# nothing\n"))
     with pytest.raises(ConfigError, match="no such configuration file"):
         load_config(tmp_path / "missing.yaml")
+    binary = tmp_path / "bin.yaml"
+    binary.write_bytes(b"name: \xff\xfe\n")
+    with pytest.raises(ConfigError, match="cannot read the file"):
+        load_config(binary)
     with pytest.raises(ConfigError, match="unknown configuration format"):
         load_config(_write(tmp_path, "c.json", "{}"))
 

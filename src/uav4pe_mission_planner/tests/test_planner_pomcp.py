@@ -136,6 +136,25 @@ def test_all_samples_terminal_raises_or_uses_the_default_action(backend):
     assert action == 0 and info.default_action_used and "terminal" in info.error
 
 
+class _FailingTiger(TabularPOMDP):
+    def step(self, state, action, rng):
+        raise RuntimeError("sensor model exploded")
+
+
+def test_a_failing_model_falls_back_to_the_default_action():
+    m = build_tiger_pomdp()
+    model = _FailingTiger(name="f", state_names=m.state_names, action_names=m.action_names,
+                          observation_names=m.observation_names, T=m.T, Z=m.Z, R=m.R, b0=m.b0, discount=m.discount)
+    belief = CategoricalBelief(model.b0)
+    with pytest.raises(RuntimeError, match="exploded"):
+        POMCPPlanner(model, POMCPSettings(tree_queries=5), rng=np.random.default_rng(0), backend="python").plan(belief)
+    planner = POMCPPlanner(model, POMCPSettings(tree_queries=5, default_action=2), rng=np.random.default_rng(0),
+                           backend="python")
+    action, info = planner.plan(belief)
+    assert (action, info.default_action_used, info.tree_queries) == (2, True, 0)
+    assert info.error == "RuntimeError: sensor model exploded"
+
+
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_rollout_policy_is_settable(uav_model, backend):
     # with depth 2 and a rollout that always lands, Q(root, a) = R(Landed, a) + 0.9 * E[R(s', Land)]

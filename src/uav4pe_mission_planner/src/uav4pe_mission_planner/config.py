@@ -245,8 +245,15 @@ def _yaml_lines(node, prefix=(), lines=None, path=""):
     return lines
 
 
+def _read_text(path: pathlib.Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ConfigError("%s: cannot read the file: %s" % (path, error)) from None
+
+
 def _load_yaml(path: pathlib.Path) -> MissionConfig:
-    text = path.read_text()
+    text = _read_text(path)
     try:
         loader = yaml.SafeLoader(text)
         try:
@@ -317,7 +324,7 @@ def _read_ini(path: pathlib.Path):
     """Sections -> {key: (value, line)}; '#' and ';' start comments (also after a value)."""
     sections: Dict[str, Dict[str, Tuple[Any, int]]] = {}
     current = None
-    for number, raw in enumerate(path.read_text().splitlines(), start=1):
+    for number, raw in enumerate(_read_text(path).splitlines(), start=1):
         line = re.split(r"\s[#;]|^[#;]", raw, maxsplit=1)[0].strip()
         if not line:
             continue

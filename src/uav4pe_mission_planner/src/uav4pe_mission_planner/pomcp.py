@@ -14,8 +14,9 @@ Semantics (BasicPOMCP.jl v0.3.12, src/solver.jl):
   (the last one wins among equal values; unvisited actions keep the value 0, as in BasicPOMCP);
 * the search stops after `tree_queries` queries or when `max_time_s` has run out (checked before every query
   in the generic path, before every chunk of `time_check_every` queries in the compiled path);
-* if every sampled root state is terminal, `AllSamplesTerminal` is raised, or `default_action` is returned
-  when one is set (``info.default_action_used``).
+* if every sampled root state is terminal, `AllSamplesTerminal` is raised; that and any other error during the
+  search (a failing model, say) return `default_action` instead when one is set (``info.default_action_used``,
+  ``info.error``).
 """
 from __future__ import annotations
 
@@ -287,14 +288,14 @@ class POMCPPlanner:
                 values, visits, queries, nonterminal, nodes = self._search_python(belief)
             if nonterminal == 0:
                 raise AllSamplesTerminal("all %d states sampled from the belief were terminal" % queries)
-        except PlanningError as error:
+        except Exception as error:  # BasicPOMCP routes any failure to default_action; without one it re-raises
             if self.settings.default_action is None:
                 raise
             elapsed = self.clock() - start
             n_a = self.model.n_actions
             info = PlanInfo(action=int(self.settings.default_action), tree_queries=0, planning_time_s=elapsed,
                             root_values=(math.nan,) * n_a, root_visits=(0,) * n_a, nodes=0,
-                            default_action_used=True, error=str(error))
+                            default_action_used=True, error="%s: %s" % (type(error).__name__, error))
             return info.action, info
         elapsed = self.clock() - start
         best = 0
