@@ -18,5 +18,9 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>uav4pe_mission_planner</exec_depend>
+  <exec_depend>uav4pe_navigation</exec_depend>
   <test_depend>rostest</test_depend>
 </package>

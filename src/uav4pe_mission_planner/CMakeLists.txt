@@ -5,6 +5,9 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
+catkin_install_python(PROGRAMS scripts/mission_planner DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 endif()

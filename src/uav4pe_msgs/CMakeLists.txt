@@ -11,6 +11,8 @@ add_message_files(
   MarkerDetectionArray.msg
   MissionState.msg
   SurfaceObservation.msg
+  VehicleCommand.msg
+  VehicleStatus.msg
 )
 add_service_files(
   FILES

@@ -18,5 +18,8 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>uav4pe_environments</exec_depend>
+  <exec_depend>uav4pe_experiments</exec_depend>
+  <exec_depend>uav4pe_mission_planner</exec_depend>
   <test_depend>rostest</test_depend>
 </package>
