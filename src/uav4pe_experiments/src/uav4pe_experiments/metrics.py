@@ -90,6 +90,8 @@ class MissionResult:
     eventLog: Optional[str] = None
     type: str = "simulation"
     timing: Dict[str, float] = dataclasses.field(default_factory=dict)
+    # the run's events (also in the event log file); not part of the result record
+    events: List[Dict[str, Any]] = dataclasses.field(default_factory=list, repr=False, compare=False)
 
     @property
     def actionsTotal(self) -> int:
@@ -101,7 +103,7 @@ class MissionResult:
 
     def to_record(self) -> Dict[str, Any]:
         """The result file's JSON object (key order as in the schema table)."""
-        data = dataclasses.asdict(self)
+        data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "events"}
         record: Dict[str, Any] = {"schema_version": SCHEMA_VERSION, "type": self.type, "conf": self.conf,
                                   "map": self.map, "seed": self.seed, "targetFound": self.targetFound,
                                   "exploredArea": self.exploredArea, "takeoffsCount": self.takeoffsCount,

@@ -33,6 +33,7 @@ def write_text_atomic(path: PathLike, text: str) -> pathlib.Path:
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; give the file the usual permissions
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -41,8 +42,18 @@ def write_text_atomic(path: PathLike, text: str) -> pathlib.Path:
     return path
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_json_atomic(path: PathLike, record: Dict[str, Any]) -> pathlib.Path:
-    return write_text_atomic(path, json.dumps(_clean(record), indent=1, allow_nan=False) + "\n")
+    """One key per line, each value compact (lists stay on their line)."""
+    clean = _clean(record)
+    body = ",\n".join(" %s: %s" % (json.dumps(key), json.dumps(value, allow_nan=False, separators=(", ", ": ")))
+                      for key, value in clean.items())
+    return write_text_atomic(path, "{\n" + body + "\n}\n")
 
 
 def write_jsonl_atomic(path: PathLike, events: Iterable[Dict[str, Any]]) -> pathlib.Path:

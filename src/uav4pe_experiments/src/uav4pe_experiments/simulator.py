@@ -81,10 +81,12 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         nav_config, nav_name = navigation, "custom"
     else:
         nav_config, nav_name = load_navigation_config(navigation), str(navigation)
+    max_decisions = None
     if policy is None:
         config, policy = load_planner(conf, seed)
         if max_run_time_s is None:
             max_run_time_s = default_max_run_time(config)
+        max_decisions = getattr(config, "n_steps", None)
     elif max_run_time_s is None:
         raise SimulationError("max_run_time_s is required when a policy object is given")
 
@@ -121,7 +123,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
             now = max_run_time_s
             break
         state = vehicle.state(now)
-        if tick % ticks_per_decision == 0:
+        if tick % ticks_per_decision == 0 and (max_decisions is None or len(sequence) < max_decisions):
             t0 = perf()
             if last_action is not None:
                 policy.observe(last_action, executor.flight_state)

@@ -61,6 +61,8 @@ class ActionExecutor:
         self._cell_size = grid_map.cell_size_m
         self._origin = grid_map.start_cell
         self._safe_mask = grid_map.cells == SAFE
+        # With X cells only on the outer frame the area is a rectangle: every straight line inside it is clear.
+        self._rectangular_area = not (grid_map.cells[1:-1, 1:-1] == BOUNDARY).any()
         self.flight_state = LANDED
         self.current_action: Optional[int] = None
         self._task: Optional[Task] = None
@@ -268,7 +270,7 @@ class ActionExecutor:
             target = self.strategy.next_cell(self.exploration, here)
             self._emit("moving_to_cell", cell=list(target), explored_pct=round(100.0 * self.exploration.fraction, 2))
             x, y = self._centre_of(target)
-            if (yield from self._goto(x, y, altitude)):
+            if (yield from self._safe_goto(here, x, y, altitude)):
                 self._last_goal_cell = target
                 newly, is_target = self.exploration.mark_reached(target)
                 self._emit("cell_reached", cell=list(target), newly_explored=newly,
@@ -372,6 +374,31 @@ class ActionExecutor:
                 return False
             yield
 
+    def _safe_goto(self, from_cell: Tuple[int, int], x: float, y: float, z: float) -> Iterator[None]:
+        """A flight goal that never cuts across an X cell: when the straight line from the current position is
+        not clear of X cells (with a margin), first settle over the centre of ``from_cell`` (the cell the move
+        was planned from), from where the straight line to an allowed neighbour cell is clear."""
+        px, py, pz = self._vs.position_enu_m
+        if not self._clear_line((px, py), (x, y)):
+            yield from self._settle_over(from_cell, pz)
+        return (yield from self._goto(x, y, z))
+
+    def _settle_over(self, cell: Tuple[int, int], z: float) -> Iterator[None]:
+        """Hold over the centre of ``cell`` until within the alignment radius and nearly still."""
+        fg = self.config.flight_goals
+        cx, cy = self._centre_of(cell)
+        self._setpoint = ("pos", cx, cy, z)
+        start = self._now
+        while True:
+            px, py, _ = self._vs.position_enu_m
+            vx, vy, _ = self._vs.velocity_enu_m_s
+            if math.hypot(px - cx, py - cy) <= fg.land_alignment_radius_m and math.hypot(vx, vy) < 0.1:
+                return True
+            if self._now - start >= fg.goal_timeout_s:
+                self._emit("goal_timeout", goal="settle over %s" % (list(cell),))
+                return False
+            yield
+
     def _land(self, reason: str) -> Iterator[None]:
         """Fly to the closest reachable safe cell, align, descend and wait for the touchdown disarm."""
         self._set_state(LANDING)
@@ -391,18 +418,16 @@ class ActionExecutor:
         self._emit("going_to_safe_cell", cell=list(safe_cell), reason=reason)
         cx, cy = self._centre_of(safe_cell)
         if math.hypot(x - cx, y - cy) > fg.position_radius_m:
+            previous = here
             for waypoint in self._line_of_sight_waypoints(path):
                 wx, wy = self._centre_of(waypoint)
-                while not (yield from self._goto(wx, wy, max(altitude, 0.0))):
+                while not (yield from self._safe_goto(previous, wx, wy, altitude)):
                     pass
+                previous = waypoint
         # Align over the cell centre before descending, so the touchdown is inside the safe cell.
-        self._setpoint = ("pos", cx, cy, max(self._vs.position_enu_m[2], self.config.altitudes.landed_below_m))
-        while True:
-            px, py, _ = self._vs.position_enu_m
-            vx, vy, _ = self._vs.velocity_enu_m_s
-            if math.hypot(px - cx, py - cy) <= fg.land_alignment_radius_m and math.hypot(vx, vy) < 0.1:
-                break
-            yield
+        z_hold = max(self._vs.position_enu_m[2], self.config.altitudes.landed_below_m)
+        while not (yield from self._settle_over(safe_cell, z_hold)):
+            pass
         self._emit("landing", cell=list(safe_cell))
         start = self._now
         z0 = self._vs.position_enu_m[2]
@@ -435,6 +460,9 @@ class ActionExecutor:
         return waypoints or [path[-1]]
 
     def _clear_line(self, a: Tuple[float, float], b: Tuple[float, float]) -> bool:
+        if self._rectangular_area and self._code_at(self._cell_of(*a)) != BOUNDARY \
+                and self._code_at(self._cell_of(*b)) != BOUNDARY:
+            return True
         length = math.hypot(b[0] - a[0], b[1] - a[1])
         n = max(2, int(length / (0.1 * self._cell_size)) + 1)
         margin = 0.3 * self._cell_size
