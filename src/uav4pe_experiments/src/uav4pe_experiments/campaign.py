@@ -42,7 +42,8 @@ from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
 from uav4pe_experiments.errors import InputError
-from uav4pe_experiments.extract import ACTION_PREFIXES, CSV_COLUMNS, RESULT_SUFFIX
+from uav4pe_experiments.extract import ACTION_PREFIXES, RESULT_SUFFIX
+from uav4pe_experiments.files import write_bytes
 
 MANIFEST_FORMAT = 'uav4pe-experiments/campaign/1'
 RESULT_FORMAT = 'uav4pe-experiments/run-result/1'
@@ -205,25 +206,10 @@ def _ignore_sigint() -> None:
 
 # ------------------------------------------------------------------------------------------------ files
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp_name = tempfile.mkstemp(prefix='.' + path.name + '.', dir=path.parent)
-    try:
-        with os.fdopen(handle, 'wb') as out:
-            out.write(data)
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(temp_name, path)
-    except BaseException:
-        if os.path.exists(temp_name):
-            os.unlink(temp_name)
-        raise
-
-
 def store_payload(root: Path, spec: RunSpec, payload: RunPayload) -> None:
     """Write the log, then the result (the result's presence is what marks the run done)."""
-    atomic_write_bytes(spec.log_path(root), zlib.decompress(payload.log_zlib))
-    atomic_write_bytes(spec.result_path(root), payload.result_json.encode('utf-8'))
+    write_bytes(spec.log_path(root), zlib.decompress(payload.log_zlib))
+    write_bytes(spec.result_path(root), payload.result_json.encode('utf-8'))
 
 
 def read_done(root: Path, spec: RunSpec) -> Optional[bool]:
@@ -401,7 +387,7 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
         entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name))
     manifest = Manifest(stamp_time.isoformat(timespec='seconds'), mode, mode_info.experiment_type, int(base_seed),
                         int(runs), map_names, entries, manifest_path)
-    atomic_write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
+    write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
     return manifest
 
 
@@ -552,7 +538,7 @@ def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignPro
                     progress.errors.append(message)
                     error_path = spec.result_path(root).with_name(spec.result_path(root).name.replace(
                         RESULT_SUFFIX, '_error.txt'))
-                    atomic_write_bytes(error_path, (message + '\n').encode('utf-8'))
+                    write_bytes(error_path, (message + '\n').encode('utf-8'))
                     continue
                 store_payload(root, spec, payload)
                 progress.done += 1
@@ -587,7 +573,7 @@ def _write_times(manifest: Manifest, start: datetime.datetime, end: datetime.dat
     for conf in manifest.confs:
         text = (f'Experiment start time: {start}\nExperiment  end  time: {end}\n'
                 f'Experiment  Duration:  {end - start}\nExperiment  maxRunTime:  {conf.max_run_time_s:g}\n')
-        atomic_write_bytes(manifest.root / conf.exp_dir / 'times.txt', text.encode('utf-8'))
+        write_bytes(manifest.root / conf.exp_dir / 'times.txt', text.encode('utf-8'))
 
 
 def result_rows(root: Path) -> Iterator[Dict[str, Any]]:

@@ -13,6 +13,7 @@ from typing import List, Sequence
 import pandas as pd
 
 from uav4pe_experiments import analyze, report
+from uav4pe_experiments.files import write_text
 
 METRICS = ('success_rate', 'target_found', 'mean_actions', 'explored_ratio')
 _PERCENT = {'success_rate', 'target_found'}
@@ -70,7 +71,7 @@ def _plot(table: pd.DataFrame, metric: str, title: str, path: Path) -> Path:
     axis.set_xticklabels(labels, rotation=60, ha='right', fontsize=8)
     axis.set_title(title)
     axis.legend(fontsize=8)
-    return report._save(figure, path)
+    return report.save_figure(figure, path)
 
 
 def comparison_report(new: pd.DataFrame, old: pd.DataFrame, new_sources: Sequence[str],
@@ -81,8 +82,8 @@ def comparison_report(new: pd.DataFrame, old: pd.DataFrame, new_sources: Sequenc
         old = old[old['type'] == baseline_type]
     by_conf_map = side_by_side(new, old)
     by_conf = side_by_side(new, old, by=('conf',))
-    report.atomic_write_text(out_dir / 'comparison_by_conf_map.csv', by_conf_map.to_csv())
-    report.atomic_write_text(out_dir / 'comparison_by_conf.csv', by_conf.to_csv())
+    write_text(out_dir / 'comparison_by_conf_map.csv', by_conf_map.to_csv())
+    write_text(out_dir / 'comparison_by_conf.csv', by_conf.to_csv())
     success_png = _plot(by_conf_map, 'success_rate', 'Success rate: new vs 2022', out_dir / 'compare_success.png')
     ratio_png = _plot(by_conf_map, 'explored_ratio', 'Mean exploredRatio: new vs 2022',
                       out_dir / 'compare_explored_ratio.png')
@@ -99,5 +100,5 @@ def comparison_report(new: pd.DataFrame, old: pd.DataFrame, new_sources: Sequenc
         f'![success]({success_png.name})', '', f'![explored ratio]({ratio_png.name})', '',
     ]
     path = out_dir / 'comparison.md'
-    report.atomic_write_text(path, '\n'.join(lines))
+    write_text(path, '\n'.join(lines))
     return path

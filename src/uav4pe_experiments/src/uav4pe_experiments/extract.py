@@ -16,15 +16,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import re
 import tarfile
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple, Union
 
 from uav4pe_experiments.errors import InputError
+from uav4pe_experiments.files import atomic_output
 
 CSV_COLUMNS: Tuple[str, ...] = (
     'type', 'conf', 'expFolder', 'map', 'expNumber', 'targetFound', 'exploredArea', 'takeoffsCount',
@@ -260,22 +259,13 @@ def read_campaign_results(data_dir: Path) -> Iterator[RunRecord]:
 # ----------------------------------------------------------------------------------------------- CSV I/O
 
 def write_csv(records: Iterable[RunRecord], path: Path) -> int:
-    """Write the TAB-separated CSV atomically (temp file then rename); returns the number of rows."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp_name = tempfile.mkstemp(prefix='.' + path.name + '.', dir=path.parent)
+    """Write the TAB-separated CSV atomically (streamed to a temp file, then renamed); returns the row count."""
     count = 0
-    try:
-        with os.fdopen(handle, 'w', encoding='utf-8', newline='') as out:
-            out.write('\t'.join(CSV_COLUMNS) + '\n')
-            for record in records:
-                out.write('\t'.join(record.to_row()) + '\n')
-                count += 1
-        os.replace(temp_name, path)
-    except BaseException:
-        if os.path.exists(temp_name):
-            os.unlink(temp_name)
-        raise
+    with atomic_output(path) as out:
+        out.write('\t'.join(CSV_COLUMNS) + '\n')
+        for record in records:
+            out.write('\t'.join(record.to_row()) + '\n')
+            count += 1
     return count
 
 

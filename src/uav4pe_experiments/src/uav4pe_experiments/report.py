@@ -13,8 +13,6 @@ Every file is written to a temporary name and renamed, so an interrupted report 
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Callable, Dict, List, Sequence
 
@@ -25,36 +23,16 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import pandas as pd  # noqa: E402
 
 from uav4pe_experiments import analyze  # noqa: E402
+from uav4pe_experiments.files import atomic_output, write_text  # noqa: E402
 
 MAP_LABELS = {'map-16A': '16A', 'map-16AD': '16AD', 'map-16B': '16B', 'map-16BD': '16BD'}
 TYPE_ORDER = ('simulation', 'emulation', 'real')
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp_name = tempfile.mkstemp(prefix='.' + path.name + '.', dir=path.parent)
+def save_figure(figure, path: Path) -> Path:
     try:
-        with os.fdopen(handle, 'w', encoding='utf-8') as out:
-            out.write(text)
-        os.replace(temp_name, path)
-    except BaseException:
-        if os.path.exists(temp_name):
-            os.unlink(temp_name)
-        raise
-
-
-def _save(figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp_name = tempfile.mkstemp(prefix='.' + path.stem + '.', suffix='.png', dir=path.parent)
-    os.close(handle)
-    try:
-        figure.savefig(temp_name, dpi=110, bbox_inches='tight')
-        os.replace(temp_name, path)
-    except BaseException:
-        if os.path.exists(temp_name):
-            os.unlink(temp_name)
-        raise
+        with atomic_output(path, binary=True, suffix='.png') as out:
+            figure.savefig(out, format='png', dpi=110, bbox_inches='tight')
     finally:
         plt.close(figure)
     return path
@@ -78,7 +56,7 @@ def _share_bars(rows: pd.DataFrame, column: str, order: Sequence[str], title: st
                       ha='center', va='bottom', fontsize=8)
     axis.set_ylabel('missions')
     axis.set_title(f'{title} (n = {sum(values)})')
-    return _save(figure, path)
+    return save_figure(figure, path)
 
 
 def _grouped_boxes(groups: Dict[str, Dict[str, pd.Series]], hue_order: Sequence[str], ylabel: str, title: str,
@@ -108,7 +86,7 @@ def _grouped_boxes(groups: Dict[str, Dict[str, pd.Series]], hue_order: Sequence[
     axis.set_title(title)
     if hues:
         axis.legend(fontsize=8)
-    return _save(figure, path)
+    return save_figure(figure, path)
 
 
 def plot_figures(data: pd.DataFrame, out_dir: Path) -> Dict[str, Path]:
@@ -163,7 +141,7 @@ def _plot_cross_platform(table: pd.DataFrame, maps: Sequence[str], types: Sequen
         axis.set_title(f'{conf}: actions to success')
         axis.legend(fontsize=8)
     axes[0][0].set_ylabel('actionsTotal (mean, std)')
-    return _save(figure, path)
+    return save_figure(figure, path)
 
 
 # ------------------------------------------------------------------------------------------------ Markdown
@@ -201,7 +179,7 @@ def analysis_report(data: pd.DataFrame, sources: Sequence[str], out_dir: Path,
         'cross_platform_conf7.1_conf8': analyze.cross_platform(data),
     }
     for name, table in tables.items():
-        atomic_write_text(out_dir / f'{name}.csv', table.to_csv())
+        write_text(out_dir / f'{name}.csv', table.to_csv())
     by_type = ', '.join(f'{k} {v}' for k, v in stats.by_type.items())
     lines = [
         '# UAV4PE results analysis', '',
@@ -229,5 +207,5 @@ def analysis_report(data: pd.DataFrame, sources: Sequence[str], out_dir: Path,
         '',
     ]
     report = out_dir / 'report.md'
-    atomic_write_text(report, '\n'.join(lines))
+    write_text(report, '\n'.join(lines))
     return report

@@ -30,7 +30,7 @@ import yaml
 
 from uav4pe_experiments import campaign
 from uav4pe_experiments.campaign import CampaignError
-from uav4pe_experiments.report import atomic_write_text
+from uav4pe_experiments.files import write_text
 
 SEARCH_SPACE: Dict[str, Tuple[float, float]] = {
     'discount': (0.1, 0.99),
@@ -89,7 +89,7 @@ def write_config(document: Dict[str, Any], path: Path) -> Path:
         raise CampaignError(f'generated configuration does not load: {exc}')
     finally:
         probe.unlink()
-    atomic_write_text(path, text)
+    write_text(path, text)
     return path
 
 
