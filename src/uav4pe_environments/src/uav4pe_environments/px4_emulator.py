@@ -108,6 +108,7 @@ class EmulatorConfig:
     wind_gust_std_mps: float = 0.0
     wind_gust_tau_s: float = 2.0
     seed: int = 0
+    start_position_enu_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
     home_lat_deg: float = -27.47768         # QUT O134 arena (the original's default world)
     home_lon_deg: float = 153.02849
     home_alt_m: float = 0.0
@@ -169,7 +170,7 @@ class Px4Emulator:
         self.params: Dict[str, float] = {name: value for name, (value, _) in PX4_PARAMETERS.items()}
         self.params.update(self.config.params)
         self.params["MAV_SYS_ID"] = self.config.system_id
-        self.dynamics = dynamics if dynamics is not None else make_dynamics()
+        self.dynamics = dynamics if dynamics is not None else make_dynamics(self.config.start_position_enu_m)
         self.rates_hz = dict(DEFAULT_RATES_HZ)
         self.rates_hz.update(self.config.rates_hz)
         self._transport = transport
@@ -191,7 +192,7 @@ class Px4Emulator:
         self.in_air = False
         self._armed_sim_s = 0.0
         self._touchdown_sim_s: Optional[float] = None
-        self._hold_enu = (0.0, 0.0, 0.0)
+        self._hold_enu = tuple(self.dynamics.position_enu_m)
         self._hold_yaw = 0.0
         self._takeoff_alt_m = self.params["MIS_TAKEOFF_ALT"]
         self._rtl_phase = ""
