@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from uav4pe_experiments import campaign, cli, extract
+from uav4pe_experiments import campaign, cli, extract, paths
 from uav4pe_experiments.campaign import CampaignError
 
 NOW = datetime.datetime(2022, 9, 24, 18, 15, 45)
@@ -167,3 +167,41 @@ def test_cli_run_interrupted_then_resumed(tmp_path, stop_signal):
     assert results == sorted(f'{m}_logRun_N{k}_result.json' for m in ('map-16A', 'map-16B') for k in range(6))
     assert len(list(out.rglob('*_.jsonl'))) == 12
     assert not [p for p in out.rglob('*') if p.name.startswith('.')]
+
+
+_FAILURES = {'left': 0}
+
+
+def _fail_once_on_run_1(spec, config, grid_map, workdir):
+    if spec.run_index == 1 and _FAILURES['left'] > 0:
+        _FAILURES['left'] -= 1
+        raise RuntimeError('simulated crash')
+    return campaign.MODES['sim'].runner(spec, config, grid_map, workdir)
+
+
+def test_a_failing_run_is_reported_and_retried_by_resume(tmp_path):
+    campaign.register_mode(campaign.ModeSpec('flaky-test', 'simulation', _fail_once_on_run_1))
+    try:
+        _FAILURES['left'] = 1
+        manifest = _plan(tmp_path, mode='flaky-test', maps=['map-16A'])
+        progress = campaign.run_campaign(manifest, campaign.LocalBackend(1))
+        assert (progress.done, progress.failed) == (1, 1)
+        assert 'RuntimeError: simulated crash' in progress.errors[0]
+        exp = tmp_path / manifest.confs[0].exp_dir / 'map-16A'
+        assert (exp / 'map-16A_logRun_N1_error.txt').is_file()
+        assert not (exp / 'map-16A_logRun_N1_result.json').exists()
+        resumed = campaign.run_campaign(campaign.load_manifest(tmp_path), campaign.LocalBackend(1))
+        assert (resumed.already_done, resumed.done, resumed.failed) == (1, 1, 0)
+        assert not (exp / 'map-16A_logRun_N1_error.txt').exists()
+    finally:
+        del campaign.MODES['flaky-test']
+
+
+ORIGINAL_CFG = paths.legacy_data_dir() / 'configurations' / 'conf7.2.cfg'
+
+
+@pytest.mark.skipif(not ORIGINAL_CFG.is_file(), reason='the original configuration files are not beside the workspace')
+def test_an_original_ini_configuration_runs(tmp_path):
+    manifest = _plan(tmp_path, confs=[str(ORIGINAL_CFG)], maps=['map-16B'], runs=1)
+    assert manifest.confs[0].copy.endswith('conf7.2/Exp-22-09-24T18-15-45/conf7.2.cfg')
+    assert campaign.run_campaign(manifest, campaign.LocalBackend(1)).present == 1

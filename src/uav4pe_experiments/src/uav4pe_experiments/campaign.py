@@ -206,10 +206,16 @@ def _ignore_sigint() -> None:
 
 # ------------------------------------------------------------------------------------------------ files
 
+def error_path(root: Path, spec: RunSpec) -> Path:
+    """Where the error of a failed attempt is kept until a retry succeeds."""
+    return Path(root) / spec.exp_dir / (spec.stem + '_error.txt')
+
+
 def store_payload(root: Path, spec: RunSpec, payload: RunPayload) -> None:
     """Write the log, then the result (the result's presence is what marks the run done)."""
     write_bytes(spec.log_path(root), zlib.decompress(payload.log_zlib))
     write_bytes(spec.result_path(root), payload.result_json.encode('utf-8'))
+    error_path(root, spec).unlink(missing_ok=True)
 
 
 def read_done(root: Path, spec: RunSpec) -> Optional[bool]:
@@ -536,9 +542,7 @@ def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignPro
                     progress.failed += 1
                     message = f'{spec.key}: {type(exc).__name__}: {exc}'
                     progress.errors.append(message)
-                    error_path = spec.result_path(root).with_name(spec.result_path(root).name.replace(
-                        RESULT_SUFFIX, '_error.txt'))
-                    write_bytes(error_path, (message + '\n').encode('utf-8'))
+                    write_bytes(error_path(root, spec), (message + '\n').encode('utf-8'))
                     continue
                 store_payload(root, spec, payload)
                 progress.done += 1
