@@ -99,10 +99,11 @@ def cmd_run(args: argparse.Namespace) -> int:
                 f'{manifest.path}')
         return 130
     close()
-    rate = progress.done / progress.elapsed_s if progress.elapsed_s > 0 else float('nan')
-    print(f'{progress.present} of {progress.total} runs present ({progress.done} run now in '
-          f'{progress.elapsed_s:.1f} s, {rate:.2f} runs/s); success rate {100.0 * progress.success_rate:.1f} %; '
-          f'data in {manifest.root}')
+    now_part = f'{progress.done} run now in {progress.elapsed_s:.1f} s'
+    if progress.done and progress.elapsed_s > 0:
+        now_part += f', {progress.done / progress.elapsed_s:.2f} runs/s'
+    print(f'{progress.present} of {progress.total} runs present ({now_part}); success rate '
+          f'{100.0 * progress.success_rate:.1f} %; data in {manifest.root}')
     if progress.failed:
         for message in progress.errors[:5]:
             _stderr(f'failed run: {message}')
@@ -269,7 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('compare', help='a new campaign side by side with the 2022 data')
     p.add_argument('inputs', nargs='+', help='results CSVs or data folders of the new campaign')
     p.add_argument('--baseline', nargs='+', help='baseline CSVs (default: the 2022 CSVs)')
-    p.add_argument('--baseline-type', default='simulation',
+    p.add_argument('--baseline-type', default='simulation', choices=extract.EXPERIMENT_TYPES + ('all',),
                    help="rows of the baseline to compare with (default simulation; 'all' for every type)")
     p.add_argument('--out', help='report folder (default comparison-<time stamp>)')
     p.set_defaults(func=cmd_compare)
