@@ -121,3 +121,7 @@ def test_cli_runs_the_main_job_and_rejects_bad_input(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:
         sim_cli.main(["--seed", "-3"])
     assert exit_info.value.code == 2
+    assert capsys.readouterr().err == "uav4pe-sim: error: argument --seed: must be >= 0, got -3\n"
+    with pytest.raises(SystemExit):
+        sim_cli.main(["--max-run-time", "-720"])
+    assert capsys.readouterr().err.count("\n") == 1

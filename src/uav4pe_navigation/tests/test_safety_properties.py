@@ -83,3 +83,16 @@ def test_safety_invariants(grid, sequence, strategy, pose_cell, initial, enduran
     assert not dyn.armed
     assert grid.cells[world_to_cell(dyn.x, dyn.y, origin_cell=grid.start_cell)] == SAFE
     assert executor.unsafe_events == 0
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(grid=valid_maps(), variant=st.sampled_from(["paper", "as_run"]))
+def test_ideal_exploration_always_finishes_with_allowed_one_cell_moves(grid, variant):
+    from uav4pe_environments.maps import step_allowed
+    from uav4pe_navigation.strategy import ideal_exploration, make_strategy
+    run = ideal_exploration(grid, make_strategy(variant), max_moves=20 * grid.cells.size)
+    path = run["path"]
+    visited = set(path)
+    assert all(cell in visited for cell in zip(*(grid.cells > 0).nonzero()))
+    for a, b in zip(path, path[1:]):
+        assert step_allowed(grid.cells, a[0], a[1], b[0] - a[0], b[1] - a[1])

@@ -30,7 +30,7 @@ import dataclasses
 import os
 import pathlib
 from collections import deque
-from typing import Dict, List, Optional, Tuple, Union
+from typing import Dict, List, Tuple, Union
 
 import numpy as np
 
@@ -257,7 +257,3 @@ def map_from_symbols(name: str, lines: List[str], start_cell: Tuple[int, int] = 
     text = format_map(probe).split("grid:\n")[0] + "grid:\n" + "\n".join(lines) + "\n"
     return parse_map(text, source="<%s>" % name)
 
-
-def shipped_map_path(name: str) -> Optional[pathlib.Path]:
-    path = maps_dir() / (name + ".map")
-    return path if path.is_file() else None

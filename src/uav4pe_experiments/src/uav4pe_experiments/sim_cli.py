@@ -39,8 +39,15 @@ def _positive_seconds(text: str) -> float:
     return value
 
 
+class _OneLineErrorParser(argparse.ArgumentParser):
+    """Usage errors as a single line on stderr (exit status 2), like every other bad input."""
+
+    def error(self, message):
+        self.exit(2, "%s: error: %s\n" % (self.prog, message))
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="uav4pe-sim", description=__doc__.split("\n\n")[0])
+    parser = _OneLineErrorParser(prog="uav4pe-sim", description=__doc__.split("\n\n")[0])
     parser.add_argument("--conf", default="conf7.1", help="mission configuration name or YAML file (conf7.1)")
     parser.add_argument("--map", default="map-16A", help="map name or .map file (map-16A)")
     parser.add_argument("--seed", type=_non_negative_int, default=0, help="random seed (0)")
@@ -51,6 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="navigation settings preset or YAML file (navigation; navigation_as_run = 2022)")
     parser.add_argument("--decision-period", type=_positive_seconds, default=10.0,
                         help="simulated seconds between planner decisions (10)")
+    parser.add_argument("--vision", action="store_true",
+                        help="run the emulated camera and the vision detector in the loop; the camera finds the target")
     return parser
 
 
@@ -59,7 +68,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         result = run_mission(conf=args.conf, map_name=args.map, seed=args.seed, out_dir=args.out,
                              max_run_time_s=args.max_run_time, navigation=args.navigation,
-                             decision_period_s=args.decision_period)
+                             decision_period_s=args.decision_period, vision=args.vision)
     except (SimulationError, MapError, NavigationConfigError, ValueError, OSError) as err:
         print("uav4pe-sim: error: %s" % err, file=sys.stderr)
         return 2
@@ -68,6 +77,8 @@ def main(argv: Optional[List[str]] = None) -> int:
           % (result.timing["total_s"], result.timing["planner_s"], result.timing["navigation_s"],
              result.timing["dynamics_s"], args.out, result.eventLog,
              result.eventLog.replace(".events.jsonl", ".result.json")))
+    if "vision_s" in result.timing:
+        print("of which vision in the loop (camera + detector): %.3f s" % result.timing["vision_s"])
     return 0
 
 

@@ -25,6 +25,9 @@ refused (the UAV stays landed, charging) until the battery is above ``resume_fra
 
 Safety monitor: counts an unsafe event when the UAV is over a boundary cell or outside the grid, or touches down
 anywhere but a safe cell. Every decision is reported to the ``emit`` callable as one event dict.
+
+Not thread-safe by itself: a ROS node that calls :meth:`command` from a subscriber thread and :meth:`update` from
+a timer must hold one lock around both (each call is short, so the lock is never held long).
 """
 from __future__ import annotations
 
@@ -56,6 +59,7 @@ class ActionExecutor:
         self.vehicle = vehicle
         self.config = config
         self.exploration = ExplorationMap(grid_map)
+        self.exploration.find_target_on_reach = config.target_detection == "position"
         self.strategy = make_strategy(config.strategy)
         self._emit_fn = emit
         self._cell_size = grid_map.cell_size_m
@@ -84,6 +88,9 @@ class ActionExecutor:
         self.unsafe_events = 0
         self.touchdowns: List[Tuple[float, Tuple[int, int], int]] = []
         self.target_found_time_s: Optional[float] = None
+        self.target_found_cell: Optional[Tuple[int, int]] = None
+        self.target_found_position_m: Optional[Tuple[float, float]] = None
+        self.surface_type: Optional[int] = None  # last surface under the UAV seen by the camera (observe_vision)
         self.full_exploration_time_s: Optional[float] = None
         self.full_exploration_action_index: Optional[int] = None
         self.commands_received = 0
@@ -118,6 +125,27 @@ class ActionExecutor:
                 self._task = None
                 self._task_action = None
         self._stream_setpoint()
+
+    def observe_vision(self, now_s: float, surface_type: Optional[int] = None,
+                       target_cell: Optional[Tuple[int, int]] = None,
+                       target_position_m: Optional[Tuple[float, float]] = None) -> None:
+        """What the camera saw (uav4pe_vision): the surface type under the UAV (map codes: 0 safe, -3 dangerous,
+        1 unknown) and, when the target marker was located, its map cell and ground position (ENU, metres).
+        With ``target_detection: vision`` the first located target marker finds the target; with ``position``
+        markers are only recorded by the caller, and reaching the target cell finds it."""
+        if surface_type is not None:
+            self.surface_type = int(surface_type)
+        if target_cell is None or self.exploration.find_target_on_reach or self.exploration.target_found:
+            return
+        self._now = now_s
+        self.exploration.target_found = True
+        self.target_found_time_s = now_s
+        self.target_found_cell = (int(target_cell[0]), int(target_cell[1]))
+        if target_position_m is not None:
+            self.target_found_position_m = (float(target_position_m[0]), float(target_position_m[1]))
+        position = self.target_found_position_m if target_position_m is not None else None
+        self._emit("target_found", cell=list(self.target_found_cell), source="vision",
+                   position_m=None if position is None else [round(v, 3) for v in position])
 
     @property
     def landed(self) -> bool:
@@ -275,8 +303,10 @@ class ActionExecutor:
                 newly, is_target = self.exploration.mark_reached(target)
                 self._emit("cell_reached", cell=list(target), newly_explored=newly,
                            explored_pct=round(100.0 * self.exploration.fraction, 2))
-                if is_target:
+                if is_target and self.exploration.find_target_on_reach:
                     self.target_found_time_s = self._now
+                    self.target_found_cell = tuple(target)
+                    self.target_found_position_m = (x, y)
                     self._emit("target_found", cell=list(target))
                 if newly and self.exploration.complete:
                     self.full_exploration_time_s = self._now

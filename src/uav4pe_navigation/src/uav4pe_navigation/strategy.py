@@ -39,7 +39,26 @@ class ExplorationMap:
         self.explorable_total = grid_map.explorable_count
         self.explored_count = 0
         self.target_found = False
+        # False when something else (the camera, see ActionExecutor.observe_vision) decides that T was found
+        self.find_target_on_reach = True
         self._remaining = self.explorable_total
+        self.has_interior_boundary = bool((self.cells[1:-1, 1:-1] == BOUNDARY).any())
+        self._distance_cache: Dict[Cell, Dict[Cell, int]] = {}
+
+    def distances_to(self, goal: Cell) -> Dict[Cell, int]:
+        """Moves from every reachable cell to ``goal`` (the X layout never changes, so this is cached)."""
+        if goal not in self._distance_cache:
+            distances = {goal: 0}
+            queue = deque([goal])
+            while queue:
+                r, c = queue.popleft()
+                for dr, dc in NEIGHBOURS_8:
+                    nxt = (r + dr, c + dc)
+                    if nxt not in distances and step_allowed(self.cells, r, c, dr, dc):
+                        distances[nxt] = distances[(r, c)] + 1
+                        queue.append(nxt)
+            self._distance_cache[goal] = distances
+        return self._distance_cache[goal]
 
     @property
     def fraction(self) -> float:
@@ -66,7 +85,7 @@ class ExplorationMap:
         self.cells[cell] = EXPLORED
         self.explored_count += 1
         self._remaining -= 1
-        if is_target:
+        if is_target and self.find_target_on_reach:
             self.target_found = True
         return True, bool(is_target)
 
@@ -91,11 +110,16 @@ class ExplorationStrategy:
         if not (0 <= row < n_rows and 0 <= col < n_cols) or cells[row, col] == BOUNDARY:
             raise ValueError("position %s is not a valid cell of map %s" % (position, exploration.grid_map.name))
         max_distance = (n_rows + n_cols - 1) if self.ray_search else 1  # the original probed d = 1 .. 31
+        blocked = [False] * len(self.directions)
         for distance in range(1, max_distance + 1):
-            for d_row, d_col in self.directions:
+            for k, (d_row, d_col) in enumerate(self.directions):
+                if blocked[k]:
+                    continue
                 r, c = row + distance * d_row, col + distance * d_col
-                if 0 <= r < n_rows and 0 <= c < n_cols and cells[r, c] > 0 \
-                        and step_allowed(cells, row, col, d_row, d_col):
+                if not (0 <= r < n_rows and 0 <= c < n_cols) or cells[r, c] == BOUNDARY:
+                    blocked[k] = True  # a ray does not see through the boundary
+                    continue
+                if cells[r, c] > 0:
                     return (row + d_row, col + d_col)
         flat = np.flatnonzero(cells.ravel() > 0)
         if not len(flat):
@@ -103,8 +127,12 @@ class ExplorationStrategy:
         goal = divmod(int(flat[0]), n_cols)
         d_row = (goal[0] > row) - (goal[0] < row)
         d_col = (goal[1] > col) - (goal[1] < col)
-        if step_allowed(cells, row, col, d_row, d_col):
-            return (row + d_row, col + d_col)
+        step = (row + d_row, col + d_col)
+        if not exploration.has_interior_boundary:
+            return step  # in a rectangular area the direct step is always on a shortest path
+        distances = exploration.distances_to(goal)
+        if step_allowed(cells, row, col, d_row, d_col) and distances.get(step, -1) == distances.get(position, 0) - 1:
+            return step
         path = shortest_path(cells, position, [goal])
         return path[1] if path and len(path) > 1 else position
 
