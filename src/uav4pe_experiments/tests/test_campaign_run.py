@@ -205,3 +205,44 @@ def test_an_original_ini_configuration_runs(tmp_path):
     manifest = _plan(tmp_path, confs=[str(ORIGINAL_CFG)], maps=['map-16B'], runs=1)
     assert manifest.confs[0].copy.endswith('conf7.2/Exp-22-09-24T18-15-45/conf7.2.cfg')
     assert campaign.run_campaign(manifest, campaign.LocalBackend(1)).present == 1
+
+
+class _RecordingBackend:
+    """Completes each run at once with a made-up result; records how many runs were ever in flight together."""
+
+    window = 3
+
+    def __init__(self):
+        import concurrent.futures
+        self._futures = concurrent.futures
+        self.pending = []
+        self.most_in_flight = 0
+
+    def submit(self, spec):
+        future = self._futures.Future()
+        self.pending.append((future, spec))
+        self.most_in_flight = max(self.most_in_flight, len(self.pending))
+        return future
+
+    def wait_any(self, futures):
+        future, spec = self.pending.pop(0)
+        mission = {'targetFound': 1, 'exploredArea': 100.0 if spec.run_index % 2 else 50.0, 'takeoffsCount': 1,
+                   'actionSequence': [2, 2, 4]}
+        row = campaign.csv_row(spec, 'Exp', mission)
+        document = {'format': campaign.RESULT_FORMAT, 'csv_row': row, 'mission': dict(mission, timing={})}
+        future.set_result(campaign.RunPayload(spec.key, json.dumps(document), b'x\x9c\x03\x00\x00\x00\x00\x01',
+                                              row['exploredArea'] == 100))
+        return {future}
+
+    def close(self, cancel=False):
+        pass
+
+
+def test_runs_stream_through_a_bounded_window(tmp_path):
+    manifest = _plan(tmp_path, runs=10)
+    backend = _RecordingBackend()
+    seen = []
+    progress = campaign.run_campaign(manifest, backend, lambda p: seen.append((p.present, p.successes)))
+    assert backend.most_in_flight == backend.window
+    assert (progress.present, progress.successes) == (20, 10)
+    assert seen[-1] == (20, 10) and [p for p, _ in seen] == sorted(p for p, _ in seen)

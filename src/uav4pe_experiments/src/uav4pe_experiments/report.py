@@ -66,7 +66,7 @@ def _grouped_boxes(groups: Dict[str, Dict[str, pd.Series]], hue_order: Sequence[
     hues = [h for h in hue_order if any(h in groups[c] for c in categories)]
     width = 0.8 / max(len(hues), 1)
     colours = plt.rcParams['axes.prop_cycle'].by_key()['color']
-    figure, axis = plt.subplots(figsize=(max(6.0, 0.55 * len(categories) * max(len(hues), 1)), 4.0))
+    figure, axis = plt.subplots(figsize=(min(18.0, max(6.0, 0.3 * len(categories) * max(len(hues), 1))), 4.0))
     for h_index, hue in enumerate(hues):
         positions, data = [], []
         for c_index, category in enumerate(categories):
