@@ -105,6 +105,12 @@ def test_modes_are_a_dispatch_table(tmp_path):
         _plan(tmp_path, mode='emulation')
     with pytest.raises(CampaignError, match="unknown mode 'gazebo': expected one of sim, ros-sim, emulation"):
         _plan(tmp_path, mode='gazebo')
+    campaign.register_mode(campaign.ModeSpec('broken-test', 'simulation', 'uav4pe_experiments.nothere:run'))
+    try:
+        with pytest.raises(CampaignError, match='mode broken-test: cannot load its runner'):
+            _plan(tmp_path, mode='broken-test')
+    finally:
+        del campaign.MODES['broken-test']
     assert not list(tmp_path.iterdir())
 
 
@@ -176,7 +182,7 @@ def _fail_once_on_run_1(spec, config, grid_map, workdir):
     if spec.run_index == 1 and _FAILURES['left'] > 0:
         _FAILURES['left'] -= 1
         raise RuntimeError('simulated crash')
-    return campaign.MODES['sim'].runner(spec, config, grid_map, workdir)
+    return campaign.MODES['sim'].resolve()(spec, config, grid_map, workdir)
 
 
 def test_a_failing_run_is_reported_and_retried_by_resume(tmp_path):

@@ -30,6 +30,7 @@ import dataclasses
 import datetime
 import functools
 import hashlib
+import importlib
 import json
 import os
 import shutil
@@ -39,7 +40,7 @@ import time
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple, Union
 
 from uav4pe_experiments.errors import InputError
 from uav4pe_experiments.extract import ACTION_PREFIXES, RESULT_SUFFIX
@@ -58,12 +59,28 @@ class CampaignError(InputError):
 
 @dataclass(frozen=True)
 class ModeSpec:
-    """A way to run one mission. ``runner(spec, config, grid_map, workdir) -> (result dict, log path)``."""
+    """A way to run one mission. ``runner(spec, config, grid_map, workdir) -> (result dict, log path)``.
+
+    The result dict follows the metrics schema (``uav4pe_experiments.metrics``: at least targetFound,
+    exploredArea, takeoffsCount and actionSequence); the log is any file in ``workdir``. ``runner`` is a
+    callable or an import path ``'package.module:function'``, resolved on the worker: a Dask worker or a spawned
+    process sees the modes of this table, not ones registered at run time, so a new mode goes in the table as a
+    path.
+    """
 
     name: str
     experiment_type: str  # the data/<type>/ folder and the CSV's type column
-    runner: Optional[Callable[..., Tuple[Dict[str, Any], Path]]]
+    runner: Union[Callable[..., Tuple[Dict[str, Any], Path]], str, None]
     unavailable: str = ''  # why the mode cannot run yet (shown as the error)
+
+    def resolve(self) -> Callable[..., Tuple[Dict[str, Any], Path]]:
+        if not isinstance(self.runner, str):
+            return self.runner
+        module_name, _, function = self.runner.partition(':')
+        try:
+            return getattr(importlib.import_module(module_name), function)
+        except (ImportError, AttributeError) as exc:
+            raise CampaignError(f'mode {self.name}: cannot load its runner {self.runner}: {exc}')
 
 
 def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
@@ -78,7 +95,7 @@ def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str
 
 
 MODES: Dict[str, ModeSpec] = {
-    'sim': ModeSpec('sim', 'simulation', _run_sim),
+    'sim': ModeSpec('sim', 'simulation', 'uav4pe_experiments.campaign:_run_sim'),
     'ros-sim': ModeSpec('ros-sim', 'simulation', None,
                         'mode ros-sim (ROS nodes with the uavasr-style emulator) is not available yet: it plugs in '
                         'with the ROS simulation launch files; use --mode sim'),
@@ -99,6 +116,7 @@ def mode_spec(name: str) -> ModeSpec:
     mode = MODES[name]
     if mode.runner is None:
         raise CampaignError(mode.unavailable or f'mode {name} is not available')
+    mode.resolve()
     return mode
 
 
@@ -190,7 +208,7 @@ def execute_run(spec: RunSpec) -> RunPayload:
     config = _load_config_text(spec.config_text, spec.config_suffix, spec.conf)
     grid_map = _load_map(spec.map_name)
     with tempfile.TemporaryDirectory(prefix='uav4pe-run-') as folder:
-        mission, log_path = mode.runner(spec, config, grid_map, Path(folder))
+        mission, log_path = mode.resolve()(spec, config, grid_map, Path(folder))
         log_bytes = Path(log_path).read_bytes() if Path(log_path).is_file() else b''
     mission = dict(mission, eventLog=spec.log_path(Path('.')).name)  # the name it gets in the data folder
     row = csv_row(spec, Path(spec.exp_dir).name, mission)
