@@ -82,3 +82,16 @@ def test_module_entry_point_runs():
     assert done.returncode == 0
     for command in ('extract', 'analyze', 'compare'):
         assert command in done.stdout
+
+
+def test_a_damaged_result_file_is_named(tmp_path, capsys):
+    folder = tmp_path / 'data' / 'simulation' / 'conf1' / 'Exp-23-01-01T00-00-00' / 'map-16A'
+    folder.mkdir(parents=True)
+    (folder / 'map-16A_logRun_N0_result.json').write_text('{\n  "csv_row": [1, 2\n')
+    assert cli.main(['extract', str(tmp_path / 'data'), '--out', str(tmp_path / 'r.csv')]) == cli.EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert 'map-16A_logRun_N0_result.json:3: invalid JSON' in err
+    (folder / 'map-16A_logRun_N0_result.json').write_text('{"mission": {}}')
+    assert cli.main(['extract', str(tmp_path / 'data'), '--out', str(tmp_path / 'r.csv')]) == cli.EXIT_BAD_INPUT
+    assert "result file lacks csv_row key 'csv_row'" in capsys.readouterr().err
+    assert not (tmp_path / 'r.csv').exists()
