@@ -187,3 +187,21 @@ def test_planner_needs_an_explicit_generator(uav_model):
         POMCPPlanner(uav_model, POMCPSettings())
     with pytest.raises(ValueError, match="tree_queries"):
         POMCPSettings(tree_queries=0)
+
+
+def test_kernel_has_one_signature_and_loads_from_the_disk_cache():
+    """Every planner call uses the one specialisation warm_up() builds, and a fresh process loads it from
+    numba's on-disk cache instead of compiling (compile once, cheap first call)."""
+    import subprocess
+    import sys
+
+    from uav4pe_mission_planner import _pomcp_kernel
+    _pomcp_kernel.warm_up()
+    for model in (load_config("conf7.1").model(), build_tiger_pomdp()):
+        POMCPPlanner(model, POMCPSettings(tree_queries=20), rng=np.random.default_rng(0)).plan(
+            CategoricalBelief(model.initial_belief()))
+    assert len(_pomcp_kernel.run_queries.signatures) == 1
+    code = ("from uav4pe_mission_planner import _pomcp_kernel as k; k.warm_up(); "
+            "print(sum(k.run_queries.stats.cache_hits.values()), sum(k.run_queries.stats.cache_misses.values()))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["1", "0"]
