@@ -53,8 +53,16 @@ def _time_planner(planner, belief, decisions):
         _action, info = planner.plan(belief)
         times.append(time.perf_counter() - start)
         queries += info.tree_queries
-    return {"decisions": decisions, "queries": queries, "sims_per_s": queries / sum(times),
-            "ms_per_decision_median": 1e3 * statistics.median(times), "ms_per_decision_mean": 1e3 * sum(times) / decisions}
+    return _summary(times, queries)
+
+
+def _summary(times, queries):
+    """sims/s from the median decision (robust to the other processes on a shared machine) and from the mean."""
+    decisions = len(times)
+    median = statistics.median(times)
+    return {"decisions": decisions, "queries": queries, "sims_per_s": queries / decisions / median,
+            "sims_per_s_mean": queries / sum(times), "ms_per_decision_median": 1e3 * median,
+            "ms_per_decision_mean": 1e3 * sum(times) / decisions}
 
 
 def run(config_name, queries, depth, compiled_decisions, python_decisions, pomdp_py_decisions, seed, cold):
@@ -99,10 +107,7 @@ def run(config_name, queries, depth, compiled_decisions, python_decisions, pomdp
             result = factory.plan_fresh(particles, queries, depth, settings.exploration_constant)
             times.append(result.planning_time_s)
             sims += result.sims
-        results["pomdp_py"] = {"version": getattr(pomdp_py, "__version__", "1.3.5.1"),
-                               "decisions": pomdp_py_decisions, "queries": sims, "sims_per_s": sims / sum(times),
-                               "ms_per_decision_median": 1e3 * statistics.median(times),
-                               "ms_per_decision_mean": 1e3 * sum(times) / pomdp_py_decisions}
+        results["pomdp_py"] = dict(_summary(times, sims), version=getattr(pomdp_py, "__version__", "1.3.5.1"))
     return results
 
 
@@ -110,15 +115,16 @@ def report(results) -> str:
     lines = ["UAV4PE POMCP benchmark: %s, %d tree queries, depth %d, discount %g, c %g, fresh tree per decision"
              % (results["config"], results["tree_queries"], results["max_depth"], results["discount"],
                 results["exploration_constant"])]
-    lines.append("%-34s %12s %16s %10s" % ("solver", "sims/s", "ms/decision(med)", "decisions"))
+    lines.append("sims/s = queries per decision / median decision time (mean-based figure in parentheses)")
+    lines.append("%-30s %10s %11s %16s %10s" % ("solver", "sims/s", "(mean)", "ms/decision(med)", "decisions"))
     rows = [("compiled POMCP (numba)", results["compiled"]), ("generic POMCP (pure Python)", results["python"]),
             ("pomdp-py POMCP", results["pomdp_py"])]
     for label, r in rows:
         if "error" in r:
-            lines.append("%-34s %s" % (label, r["error"]))
+            lines.append("%-30s %s" % (label, r["error"]))
         else:
-            lines.append("%-34s %12.0f %16.3f %10d" % (label, r["sims_per_s"], r["ms_per_decision_median"],
-                                                         r["decisions"]))
+            lines.append("%-30s %10.0f %11s %16.3f %10d" % (label, r["sims_per_s"], "(%.0f)" % r["sims_per_s_mean"],
+                                                              r["ms_per_decision_median"], r["decisions"]))
     py = results["pomdp_py"]
     if "error" not in py:
         for label, key in (("compiled", "compiled"), ("generic", "python")):
