@@ -81,12 +81,18 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise UsageError('run: --resume continues a campaign as planned; do not give --conf with it')
         manifest = campaign.load_manifest(Path(args.resume) if args.resume else Path(args.out))
         campaign.mode_spec(manifest.mode)
+        backend = make_backend(args.workers, args.scheduler)
     else:
         if not args.conf:
             raise UsageError('run: give --conf NAME|FILE ... (or all), or --resume')
-        manifest = campaign.plan_campaign(Path(args.out), args.conf, args.maps, args.runs, args.mode, args.seed,
-                                          args.max_run_time, datetime.datetime.now())
-    backend = make_backend(args.workers, args.scheduler)
+        campaign.mode_spec(args.mode)
+        backend = make_backend(args.workers, args.scheduler)  # before any folder is made: a bad address leaves none
+        try:
+            manifest = campaign.plan_campaign(Path(args.out), args.conf, args.maps, args.runs, args.mode,
+                                              args.seed, args.max_run_time, datetime.datetime.now())
+        except BaseException:
+            backend.close(cancel=True)
+            raise
     print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
           f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}',
           file=sys.stderr)
