@@ -125,3 +125,14 @@ def test_cli_runs_the_main_job_and_rejects_bad_input(tmp_path, capsys):
     with pytest.raises(SystemExit):
         sim_cli.main(["--max-run-time", "-720"])
     assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_planner_step_limit_and_default_run_time(monkeypatch):
+    from types import SimpleNamespace
+
+    from uav4pe_experiments import simulator
+    config = SimpleNamespace(name="tiny", n_steps=3, max_run_time_s=[30.0, 60.0])
+    monkeypatch.setattr(simulator, "load_planner", lambda conf, seed: (config, ConstantPolicy(1)))
+    result = simulator.run_mission("tiny", "map-16A", 0)
+    assert result.maxRunTime_s == 60.0 and result.missionTime_s == 60.0
+    assert result.actionSequence == [1, 1, 1]

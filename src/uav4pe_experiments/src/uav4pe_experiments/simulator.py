@@ -3,12 +3,15 @@
 Cadence (defaults): a planner decision every 10 s of simulated time, the navigation loop at 5 Hz, the dynamics
 at 50 Hz (10 ticks per navigation tick, advanced in one tight loop). At each decision the planner first observes
 the navigation's flight state (0..4) that followed its previous action, then acts; the action goes to the
-navigation at once. The run ends at the maximum run time or when the map is fully explored and the UAV has
+navigation at once. The planner decides at most ``n_steps`` times (its configuration's limit; the last action
+then stands). The run ends at the maximum run time (default: the last of the configuration's
+``max_run_time_s``, 720 s for the main configurations) or when the map is fully explored and the UAV has
 landed. Nothing reads the wall clock except the timing report, so a run is a pure function of its inputs and
 seed.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import pathlib
@@ -63,11 +66,17 @@ def load_planner(conf: str, seed: int):
 def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A", seed: int = 0,
                 out_dir: Optional[Union[str, os.PathLike]] = None, max_run_time_s: Optional[float] = None,
                 navigation: Union[str, NavigationConfig] = "navigation", policy: Any = None,
-                decision_period_s: float = 10.0, run_name: Optional[str] = None) -> MissionResult:
+                decision_period_s: float = 10.0, run_name: Optional[str] = None, vision: Any = False) -> MissionResult:
     """Run one mission; with ``out_dir`` write ``<run>.events.jsonl`` and ``<run>.result.json`` there.
 
     ``policy`` (an object with reset/act/observe) replaces the planner built from ``conf``; then
     ``max_run_time_s`` is required.
+
+    ``vision`` runs the emulated camera and the detector in the loop (True: a
+    ``uav4pe_vision.in_the_loop.VisionInTheLoop`` at the navigation rate, seeded with ``seed``; or such an object):
+    at every navigation tick ``vision.process(now, x, y, z, yaw)`` returns a vision result or None, which goes to
+    the executor (``observe_vision``), and the target is found by the camera (``target_detection: vision``, the
+    settings name gets "+vision"). The wall time it costs is ``timing["vision_s"]``.
     """
     wall_start = time.perf_counter()
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
@@ -81,6 +90,13 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         nav_config, nav_name = navigation, "custom"
     else:
         nav_config, nav_name = load_navigation_config(navigation), str(navigation)
+    if vision is True:
+        from uav4pe_vision.in_the_loop import VisionInTheLoop
+        vision = VisionInTheLoop(grid_map, rate_hz=nav_config.loop_rate_hz, seed=seed)
+    elif vision is False:
+        vision = None
+    if vision is not None and nav_config.target_detection != "vision":
+        nav_config, nav_name = dataclasses.replace(nav_config, target_detection="vision"), nav_name + "+vision"
     max_decisions = None
     if policy is None:
         config, policy = load_planner(conf, seed)
@@ -109,7 +125,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     lowest_battery = vehicle.battery.fraction
     path_length = 0.0
     px, py, pz = vehicle.dynamics.position_enu_m
-    t_planner = t_nav = t_dyn = 0.0
+    t_planner = t_nav = t_dyn = t_vision = 0.0
     perf = time.perf_counter
     end_reason = "max_run_time"
     now = 0.0
@@ -138,6 +154,8 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
             sequence.append(action)
             last_action = action
             executor.command(action, now)
+        if vision is not None:
+            t_vision += _feed_vision(vision, executor, now, dynamics)
         t0 = perf()
         executor.update(now, state)
         t1 = perf()
@@ -167,6 +185,8 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         decisionPeriod_s=float(decision_period_s), treeQueriesTotal=tree_queries,
         timing={"total_s": round(wall, 4), "planner_s": round(t_planner, 4), "navigation_s": round(t_nav, 4),
                 "dynamics_s": round(t_dyn, 4)})
+    if vision is not None:
+        result.timing["vision_s"] = round(t_vision, 4)
     log.add(now, "run_end", reason=end_reason, explored_pct=result.exploredArea, target_found=result.targetFound,
             actions_total=result.actionsTotal)
     if out_dir is not None:
@@ -178,6 +198,19 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         write_json_atomic(out / (name + ".result.json"), result.to_record())
     result.events = log.events
     return result
+
+
+def _feed_vision(vision: Any, executor: ActionExecutor, now: float, dynamics) -> float:
+    """Run the camera and detector for this tick (if a frame is due) and hand the result to the executor;
+    returns the wall seconds spent."""
+    start = time.perf_counter()
+    seen = vision.process(now, dynamics.x, dynamics.y, dynamics.z, dynamics.yaw_rad)
+    if seen is not None:
+        target = seen.target
+        executor.observe_vision(now, int(seen.surface.surface_type),
+                                None if target is None else (target.cell_row, target.cell_col),
+                                None if target is None else (target.x_m, target.y_m))
+    return time.perf_counter() - start
 
 
 def _tick_sizes(nav_config: NavigationConfig) -> Tuple[float, int]:
