@@ -20,3 +20,4 @@ battery:
   flight_endurance_s: 600.0
   charge_time_s: 1200.0
 dynamics: {rate_hz: 50.0, w0_xy: 1.0, w0_z: 1.0, max_vel_xy: 2.5, max_vel_z: 1.0, auto_disarm_height_m: 0.2}
+target_detection: position   # position (reach the target cell) | vision (the camera sees its marker)

@@ -6,3 +6,4 @@ pose_cell: measured
 battery:
   model: constant
   constant_fraction: 0.58
+target_detection: position   # position (reach the target cell) | vision (the camera sees its marker)

@@ -15,6 +15,8 @@ The YAML mirrors the dataclasses (every key optional, defaults are the original 
     battery: {model: draining, initial_fraction: 1.0, flight_endurance_s: 600.0, charge_time_s: 1200.0,
               constant_fraction: 0.58}                       # the emulated vehicle's battery
     dynamics: {rate_hz: 50.0, w0_xy: 1.0, w0_z: 1.0, max_vel_xy: 2.5, max_vel_z: 1.0, auto_disarm_height_m: 0.2}
+    target_detection: position # position: reaching the target cell finds the target (the original simulation)
+                               # vision: the camera seeing the target marker finds it (the ROS modes' default)
 
 Shipped presets in the package's ``config/`` folder: ``navigation`` (the defaults) and ``navigation_as_run`` (the
 2022 behaviour: as-run strategy and the constant battery).
@@ -35,6 +37,9 @@ from uav4pe_environments.dynamics import DynamicsParams
 from uav4pe_navigation.strategy import STRATEGY_VARIANTS
 
 POSE_CELL_SOURCES = ("measured", "goal")
+# How the target is found: "position" = by reaching its cell (the original simulation), "vision" = by the camera
+# seeing its ArUco marker (uav4pe_vision; the executor's observe_vision).
+TARGET_DETECTION_MODES = ("position", "vision")
 
 
 class ConfigError(ValueError):
@@ -97,6 +102,7 @@ class NavigationConfig:
     battery_safety: BatterySafety = BatterySafety()
     battery: BatteryParams = BatteryParams()
     dynamics: DynamicsParams = DynamicsParams()
+    target_detection: str = "position"
 
     def __post_init__(self):
         if self.strategy not in STRATEGY_VARIANTS:
@@ -105,6 +111,9 @@ class NavigationConfig:
             raise ValueError("pose_cell must be one of %s, got %r" % (", ".join(POSE_CELL_SOURCES), self.pose_cell))
         if not self.loop_rate_hz > 0:
             raise ValueError("loop_rate_hz must be positive")
+        if self.target_detection not in TARGET_DETECTION_MODES:
+            raise ValueError("target_detection must be one of %s, got %r"
+                             % (", ".join(TARGET_DETECTION_MODES), self.target_detection))
 
 
 def config_dir() -> pathlib.Path:

@@ -1,0 +1,44 @@
+"""The emulated camera and the vision pipeline on a simulated clock, for the headless mission simulator.
+
+`VisionInTheLoop.process(now_s, ...)` is called once per navigation tick with the UAV's true pose; when a frame is
+due (every 1/rate_hz seconds of simulated time) it renders the view, runs the pipeline and returns the result,
+otherwise it returns None. The simulator has the UAV's pose only at navigation ticks, so a rate above the tick
+rate yields one frame per tick. Wall-clock time spent is accumulated in `wall_time_s` for the slowdown report.
+"""
+import math
+import time
+from typing import Optional
+
+import numpy as np
+
+from uav4pe_environments.camera import CameraConfig, DownwardCamera
+from uav4pe_vision.pipeline import VisionConfig, VisionPipeline, VisionResult
+
+MIN_CAMERA_HEIGHT_M = 0.05  # a landed UAV's camera still sees the ground from its mounting height
+
+
+class VisionInTheLoop:
+    def __init__(self, grid_map, rate_hz: float = 5.0, camera_config: CameraConfig = CameraConfig(),
+                 vision_config: Optional[VisionConfig] = None, seed: int = 0):
+        if not (rate_hz > 0.0 and math.isfinite(rate_hz)):
+            raise ValueError("vision in the loop: rate_hz must be a positive number, got %r" % (rate_hz,))
+        self.camera = DownwardCamera.from_grid_map(grid_map, camera_config, np.random.default_rng(seed))
+        if vision_config is None:
+            vision_config = VisionConfig(cell_size_m=grid_map.cell_size_m, start_cell=tuple(grid_map.start_cell))
+        self.pipeline = VisionPipeline(self.camera.camera, vision_config)
+        self.period_s = 1.0 / rate_hz
+        self._next_frame_s = 0.0
+        self.frames = 0
+        self.wall_time_s = 0.0
+
+    def process(self, now_s: float, x_m: float, y_m: float, z_m: float, yaw_rad: float = 0.0) -> Optional[VisionResult]:
+        """The vision result of the frame due at `now_s`, or None when no frame is due yet."""
+        if now_s + 1e-9 < self._next_frame_s:
+            return None
+        self._next_frame_s = (math.floor(now_s / self.period_s + 1e-9) + 1) * self.period_s
+        start = time.perf_counter()
+        pose = self.camera.pose(x_m, y_m, max(z_m, MIN_CAMERA_HEIGHT_M), yaw_rad)
+        result = self.pipeline.process(self.camera.render(pose), pose)
+        self.wall_time_s += time.perf_counter() - start
+        self.frames += 1
+        return result
