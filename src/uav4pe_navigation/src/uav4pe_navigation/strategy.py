@@ -21,7 +21,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from uav4pe_environments.maps import (BOUNDARY, EXPLORED, NEIGHBOURS_8, SAFE, TARGET, GridMap, step_allowed)
+from uav4pe_environments.maps import (BOUNDARY, CODE_TO_LOG_CHAR, DANGEROUS, EXPLORED, NEIGHBOURS_8, TARGET, GridMap,
+                                      step_allowed)
 
 Cell = Tuple[int, int]
 
@@ -91,7 +92,6 @@ class ExplorationMap:
 
     def log_text(self) -> str:
         """The grid printed as the original did (. unexplored, x explored)."""
-        from uav4pe_environments.maps import CODE_TO_LOG_CHAR
         return "\n".join("".join(CODE_TO_LOG_CHAR[int(v)] for v in row) for row in self.cells)
 
 
@@ -204,7 +204,7 @@ def ideal_exploration(grid_map: GridMap, strategy: ExplorationStrategy,
         position = strategy.next_cell(exploration, position)
         moves += 1
         path.append(position)
-        if grid_map.cells[position] == -3:
+        if grid_map.cells[position] == DANGEROUS:
             over_dangerous += 1
         _, is_target = exploration.mark_reached(position)
         if is_target:
@@ -213,4 +213,4 @@ def ideal_exploration(grid_map: GridMap, strategy: ExplorationStrategy,
 
 
 __all__ = ["AS_RUN_DIRECTIONS", "PAPER_DIRECTIONS", "STRATEGY_VARIANTS", "ExplorationMap", "ExplorationStrategy",
-           "ideal_exploration", "make_strategy", "nearest_safe_path", "shortest_path", "SAFE"]
+           "ideal_exploration", "make_strategy", "nearest_safe_path", "shortest_path"]
