@@ -66,6 +66,7 @@ def test_marking_and_completion():
     assert exploration.mark_reached((1, 2)) == (True, True)
     assert exploration.complete and exploration.target_found and exploration.fraction == 1.0
     assert exploration.mark_reached((1, 2)) == (False, False)
+    assert exploration.log_text() == "XXXX\nXGxX\nXXXX"
     assert make_strategy("paper").next_cell(exploration, (1, 1)) == (1, 1)
 
 
