@@ -3,7 +3,7 @@
     python -m uav4pe_experiments.bench_sim [--conf conf7.1] [--map map-16A] [--seed 0] [--repeat 3]
                                            [--conf0-comparison] [--csv-2022 FILE]
 
-Prints, for the median of ``--repeat`` runs: total wall time, planner / navigation / dynamics shares, and the
+Prints, for the median of ``--repeat`` runs (and for the first, cold one): total wall time, planner / navigation / dynamics shares, and the
 speed-up over real time; then the navigation + dynamics time alone (the same action sequence replayed without
 planning). ``--conf0-comparison`` also runs the always-Explore baseline with the 2022 settings
 (``navigation_as_run``) on the four maps and prints the commands needed to explore each map fully, next to the
@@ -74,7 +74,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     other = t["total_s"] - t["planner_s"] - t["navigation_s"] - t["dynamics_s"]
     print("  wall %.3f s (median of %d): planner %.3f s, navigation %.3f s, dynamics %.3f s, other %.3f s"
           % (t["total_s"], len(runs), t["planner_s"], t["navigation_s"], t["dynamics_s"], other))
-    print("  %.0fx faster than real time" % (r.missionTime_s / t["total_s"]))
+    print("  %.0fx faster than real time; the first run of the process (cold caches, planner warm-up) took %.3f s "
+          "(planner %.3f s)" % (r.missionTime_s / t["total_s"], r.timing["total_s"], r.timing["planner_s"]))
     replays = [run_mission(args.conf, args.map, args.seed, max_run_time_s=args.max_run_time,
                            policy=ReplayPolicy(r.actionSequence)) for _ in range(max(1, args.repeat))]
     tr = _median_timing(replays)
