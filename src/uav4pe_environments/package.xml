@@ -22,5 +22,7 @@
   <exec_depend>rviz</exec_depend>
   <exec_depend>uav4pe_mission_planner</exec_depend>
   <exec_depend>uav4pe_navigation</exec_depend>
+  <exec_depend>uav4pe_vision</exec_depend>
+  <exec_depend>uav4pe_hardware</exec_depend>
   <test_depend>rostest</test_depend>
 </package>

@@ -877,7 +877,8 @@ def config_from_args(args) -> EmulatorConfig:
 
 def main(argv=None) -> int:
     parser = build_arg_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args([a for a in argv if not (a.startswith("__") and ":=" in a)])  # roslaunch's own
     try:
         config = config_from_args(args)
         log = (lambda message: print("[px4-emulator] " + message, flush=True)) if args.verbose else None

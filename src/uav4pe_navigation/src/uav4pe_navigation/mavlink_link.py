@@ -189,7 +189,7 @@ class MavlinkLink:
                  logger: Optional[Callable[[str], None]] = None, transport=None):
         self.config = config
         self._clock = clock
-        self._on_link_lost = on_link_lost
+        self._link_lost_listeners: List[Callable[[str], None]] = [on_link_lost] if on_link_lost else []
         self._on_link_restored = on_link_restored
         self._on_statustext = on_statustext
         self._log = logger or (lambda message: None)
@@ -212,6 +212,10 @@ class MavlinkLink:
         self.io_error: Optional[str] = None
 
     # ---------------------------------------------------------------- connection
+    def add_link_lost_listener(self, callback: Callable[[str], None]) -> None:
+        """Also call `callback(reason)` (on its own thread) when the link is lost."""
+        self._link_lost_listeners.append(callback)
+
     def open(self) -> None:
         """Open the transport and start the I/O thread (heartbeats start at once)."""
         if self._thread is not None:
@@ -503,15 +507,15 @@ class MavlinkLink:
                 self._telemetry = replace(t, link_lost=True)
                 self.stats.link_losses += 1
                 reason = ("no autopilot HEARTBEAT for %.1f s on %s" % (now - t.heartbeat_time_s, self.config.url))
-                callback = (self._on_link_lost, reason)
+                callback = (list(self._link_lost_listeners), reason)
             failsafe_due = self._telemetry.failsafe_active and now >= self._failsafe_next_s
         if callback is not None:
             self._log("link lost: %s" % callback[1])
             if self.config.failsafe_land_on_link_loss:
                 self.trigger_failsafe(callback[1])
                 failsafe_due = True
-            if callback[0] is not None:
-                threading.Thread(target=callback[0], args=(callback[1],), daemon=True).start()
+            for listener in callback[0]:
+                threading.Thread(target=listener, args=(callback[1],), daemon=True).start()
         if failsafe_due:
             self._failsafe_step(now)
 

@@ -64,14 +64,11 @@ class MavlinkVehicle(Vehicle):
         self.safety_reason: Optional[str] = None
         self.emergency_stops = 0
         self._worker: Optional[threading.Thread] = None
+        link.add_link_lost_listener(self._on_link_lost)
 
     @classmethod
     def from_url(cls, url: str, geofence: Optional[Geofence] = None, log=None, **link_options) -> "MavlinkVehicle":
-        vehicle = cls.__new__(cls)
-        link = MavlinkLink(LinkConfig(url=url, **link_options), on_link_lost=lambda reason: vehicle._on_link_lost(
-            reason), logger=log)
-        cls.__init__(vehicle, link, geofence, log)
-        return vehicle
+        return cls(MavlinkLink(LinkConfig(url=url, **link_options), logger=log), geofence, log)
 
     # --- lifecycle --------------------------------------------------------------------------------------------
     def connect(self, timeout_s: Optional[float] = None) -> Telemetry:

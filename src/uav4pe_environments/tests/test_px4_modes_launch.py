@@ -1,0 +1,148 @@
+"""Emulation and real modes on ROS: emulation.launch flies a whole (short) mission against the bundled PX4
+emulator over UDP loopback; real.launch runs over a serial link (a pseudo-terminal pair) to the emulator with
+motion-capture poses from a test publisher: preflight, take-off, emergency stop; and refuses to start without
+motion capture. Ephemeral ports only; each test starts its launch against the session's private master."""
+import json
+import os
+import socket
+import threading
+import time
+
+import pytest
+
+from uav4pe_environments.px4_emulator import EmulatorConfig, Px4Emulator
+from uav4pe_navigation.mavlink_transport import SerialTransport
+
+
+def _free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _wait(predicate, timeout_s, what, period_s=0.05):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(period_s)
+    pytest.fail("timed out after %.0f s waiting for %s" % (timeout_s, what))
+
+
+def _drain(proc, sink):
+    for line in iter(proc.stdout.readline, b""):
+        sink.append(line.decode("utf-8", "replace"))
+
+
+def test_emulation_mission_writes_the_simulation_log_and_result(spawn, tmp_path):
+    port = _free_udp_port()
+    proc = spawn("roslaunch", "uav4pe_environments", "emulation.launch", "fcu_url:=udpin://127.0.0.1:%d" % port,
+                 "emulator_url:=udp://127.0.0.1:0@127.0.0.1:%d" % port, "speed:=3", "max_run_time:=45",
+                 "conf:=conf7.1", "map:=map-16A", "seed:=1", "out:=%s" % tmp_path, "run_name:=emulation")
+    output = []
+    threading.Thread(target=_drain, args=(proc, output), daemon=True).start()
+    try:
+        proc.wait(timeout=150)
+    except Exception:
+        pytest.fail("emulation.launch did not finish in 150 s:\n" + "".join(output[-40:]))
+    log = "".join(output)
+    result_path = tmp_path / "emulation.result.json"
+    assert result_path.is_file(), log[-3000:]
+    result = json.loads(result_path.read_text())
+    assert result["endReason"] == "max_run_time" and result["maxRunTime_s"] == 45.0
+    assert result["takeoffsCount"] >= 1 and result["flightTime_s"] > 10.0
+    assert result["unsafeEvents"] == 0 and result["actionsTotal"] >= 4
+    events = [json.loads(line) for line in (tmp_path / "emulation.events.jsonl").read_text().splitlines()]
+    kinds = {e["event"] for e in events}
+    assert {"run_start", "decision", "takeoff_started", "takeoff_complete"} <= kinds
+    # the same record as the headless simulation mode
+    from uav4pe_experiments.simulator import run_mission
+    run_mission(conf="conf7.1", map_name="map-16A", seed=1, out_dir=str(tmp_path / "sim"),
+                            max_run_time_s=45.0)
+    sim_result = json.loads(next((tmp_path / "sim").glob("*.result.json")).read_text())
+    assert set(sim_result) == set(result)
+    assert sim_result["takeoffsCount"] >= 1
+    assert "autopilot 1/1" in log
+
+
+class MocapPublisher:
+    """Publishes the emulator's true pose as the motion-capture PoseStamped at `rate_hz`."""
+
+    def __init__(self, rospy, topic, emulator, rate_hz=50.0):
+        from geometry_msgs.msg import PoseStamped
+        self._pub = rospy.Publisher(topic, PoseStamped, queue_size=10)
+        self._emulator, self._period, self._msg_type = emulator, 1.0 / rate_hz, PoseStamped
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        import math
+        while not self._stop.wait(self._period):
+            s = self._emulator.state()
+            msg = self._msg_type()
+            msg.header.frame_id = "map"
+            msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = s.position_enu_m
+            msg.pose.orientation.z, msg.pose.orientation.w = math.sin(s.yaw_enu_rad / 2), math.cos(s.yaw_enu_rad / 2)
+            self._pub.publish(msg)
+
+    def stop(self):
+        self._stop.set()
+        self._thread.join()
+
+
+def test_real_mode_over_serial_preflight_takeoff_and_emergency_stop(spawn, rospy_node, tmp_path):
+    from std_msgs.msg import Empty, String
+    from uav4pe_msgs.msg import Action
+    master, slave = os.openpty()
+    emulator = Px4Emulator(EmulatorConfig(url="serial:///dev/null:921600"),
+                           transport=SerialTransport.from_fd(master, 921600, "pty master")).start()
+    mocap = MocapPublisher(rospy_node, "/test_mocap_serial", emulator)
+    safety = []
+    rospy_node.Subscriber("/mavlink/safety", String, lambda m: safety.append(m.data))
+    estop = rospy_node.Publisher("/test_estop", Empty, queue_size=2)
+    actions = rospy_node.Publisher("/uav4pe_mission_planner/command", Action, queue_size=2)
+    proc = spawn("roslaunch", "uav4pe_environments", "real.launch", "fcu_url:=serial://%s:921600" % os.ttyname(slave),
+                 "mocap_topic:=/test_mocap_serial", "emergency_stop_topic:=/test_estop", "vision:=false",
+                 "planner:=false", "max_run_time:=300", "out:=%s" % tmp_path, "run_name:=real")
+    output = []
+    threading.Thread(target=_drain, args=(proc, output), daemon=True).start()
+    try:
+        _wait(lambda: "CLEARED FOR FLIGHT" in "".join(output), 60.0, "the preflight check")
+        _wait(lambda: actions.get_num_connections() > 0, 20.0, "the navigation node")
+        msg = Action(action=Action.EXPLORE, decision_number=1)
+        actions.publish(msg)
+        _wait(lambda: emulator.state().armed and emulator.state().position_enu_m[2] > 1.0, 40.0, "take-off")
+        assert emulator.state().mode == "OFFBOARD"
+        assert emulator.state().vision_poses_received > 100     # mocap forwarded over the serial link
+        _wait(lambda: estop.get_num_connections() > 0, 10.0, "the emergency-stop subscriber")
+        estop.publish(Empty())
+        _wait(lambda: emulator.state().mode == "AUTO.LAND", 5.0, "emergency landing")
+        _wait(lambda: not emulator.state().armed, 20.0, "touchdown and disarm")
+        _wait(lambda: safety and safety[-1] == "emergency stop", 5.0, "the safety topic")
+        time.sleep(2.0)
+        assert not emulator.state().armed                       # the navigation cannot take off again
+    finally:
+        mocap.stop()
+        proc.terminate()
+        proc.wait(timeout=20)
+        emulator.stop()
+        os.close(slave)
+
+
+def test_real_mode_refuses_to_start_without_motion_capture(spawn, tmp_path):
+    port = _free_udp_port()
+    emulator = Px4Emulator(EmulatorConfig(url="udp://127.0.0.1:0@127.0.0.1:%d" % port)).start()
+    try:
+        proc = spawn("roslaunch", "uav4pe_environments", "real.launch", "fcu_url:=udpin://127.0.0.1:%d" % port,
+                     "mocap_topic:=/nobody_publishes_this", "vision:=false", "planner:=false",
+                     "out:=%s" % tmp_path)
+        output = []
+        threading.Thread(target=_drain, args=(proc, output), daemon=True).start()
+        proc.wait(timeout=90)
+        log = "".join(output)
+        assert "NOT CLEARED: mocap" in log, log[-3000:]
+        assert not emulator.state().armed
+        assert not list(tmp_path.glob("*.result.json"))
+    finally:
+        emulator.stop()
