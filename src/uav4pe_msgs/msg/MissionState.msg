@@ -21,3 +21,8 @@ uint32 command_count      # planner commands received so far in this mission
 bool emergency            # true while a failsafe (low battery, link loss, planner loss, geofence) is active
 string emergency_reason   # human-readable reason of the failsafe; empty when emergency is false
 float64 mission_time_s    # seconds of ROS time since the mission started
+int8 surface_type         # ground under the UAV seen by the camera (uav4pe_msgs/SurfaceObservation codes: 0 safe,
+                          # 1 unknown, -3 dangerous); 1 while no camera frame has been seen
+geometry_msgs/Point target_position  # where the target was found, map frame (ENU), metres: the marker's ground fix
+                                     # (target_detection vision) or the target cell's centre (position); zeros
+                                     # until target_found

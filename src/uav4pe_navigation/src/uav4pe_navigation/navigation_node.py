@@ -5,6 +5,10 @@ Subscribes
       numbers are rejected with a throttled warning and change nothing.
   ~vehicle_status (uav4pe_msgs/VehicleStatus, default /uavasr/status): the emulated vehicle's state; one
       navigation tick runs per message (lock-step with the emulator).
+  ~vision/surface (uav4pe_msgs/SurfaceObservation) and ~vision/markers (uav4pe_msgs/MarkerDetectionArray), from
+      the vision node (remap to /uav4pe_vision/surface and /uav4pe_vision/markers): the surface under the UAV
+      (reported in ~state) and the target marker, which finds the target with ~target_detection vision. Applied
+      at the next tick.
 Publishes
   ~vehicle_command (uav4pe_msgs/VehicleCommand, default /uavasr/command): one per tick (setpoint, arm, mode).
   ~state (uav4pe_msgs/MissionState): every navigation tick (5 Hz of ROS time).
@@ -21,6 +25,8 @@ Parameters
   so that the mission is the same as in the headless simulator (no wait while the failsafe is active). ~planner_timeout_periods (3): with no planner
   action for that many periods the navigation hovers, then (~failsafe_hover_s = 5) lands on the nearest safe cell.
   ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "").
+  ~target_detection (str, "" = the navigation settings' value): "vision" (the camera finds the target; the
+  simulation launch file's default, with the camera and vision nodes) or "position" (reaching the target cell).
 The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, or at the
 maximum run time, after writing the event log and the result.
 """
@@ -34,7 +40,8 @@ import rospy
 import tf2_ros
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Path
-from uav4pe_msgs.msg import Action, MissionState, VehicleCommand, VehicleStatus
+from uav4pe_msgs.msg import (Action, MarkerDetectionArray, MissionState, SurfaceObservation, VehicleCommand,
+                              VehicleStatus)
 from uav4pe_msgs.msg import Map as MapMsg
 from visualization_msgs.msg import MarkerArray
 
@@ -52,7 +59,7 @@ N_ACTIONS = 5
 class MissionSetup:
     """Everything the node needs, loaded and validated before any ROS traffic (errors name the input)."""
 
-    def __init__(self, map_name, conf, seed, max_run_time_s, navigation):
+    def __init__(self, map_name, conf, seed, max_run_time_s, navigation, target_detection=""):
         from uav4pe_experiments.simulator import default_max_run_time
         from uav4pe_mission_planner.config import load_config
         self.grid = load_map(map_name)
@@ -60,6 +67,10 @@ class MissionSetup:
         self.conf_name = self.config.name
         self.nav_config = load_navigation_config(navigation)
         self.navigation_name = str(navigation)
+        if target_detection and target_detection != self.nav_config.target_detection:
+            import dataclasses
+            self.nav_config = dataclasses.replace(self.nav_config, target_detection=target_detection)
+            self.navigation_name += "+" + target_detection
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise ValueError("seed must be a non-negative integer, got %r" % (seed,))
         self.seed = seed
@@ -103,6 +114,9 @@ class NavigationNode:
         self.result = None
         rospy.Subscriber("~command", Action, self.on_action, queue_size=100)
         rospy.Subscriber("~vehicle_status", VehicleStatus, self.on_status, queue_size=1000)
+        self.vision_seen = queue.Queue()
+        rospy.Subscriber("~vision/surface", SurfaceObservation, self.on_surface, queue_size=10)
+        rospy.Subscriber("~vision/markers", MarkerDetectionArray, self.on_markers, queue_size=10)
 
     # --- callbacks: validate and queue, nothing else ------------------------------------------------------------
     def on_action(self, msg):
@@ -117,6 +131,30 @@ class NavigationNode:
             rospy.logwarn_throttle(5.0, "navigation: ignoring a VehicleStatus with a non-finite field")
             return
         self.statuses.put(msg)
+
+    def on_surface(self, msg):
+        if msg.surface_type not in (SurfaceObservation.SAFE, SurfaceObservation.UNKNOWN,
+                                    SurfaceObservation.DANGEROUS):
+            rospy.logwarn_throttle(5.0, "navigation: ignoring a SurfaceObservation with unknown type %d"
+                                   % msg.surface_type)
+            return
+        self.vision_seen.put((int(msg.surface_type), None, None))
+
+    def on_markers(self, msg):
+        for marker in msg.markers:
+            x, y = marker.position.x, marker.position.y
+            if marker.is_target and marker.located and math.isfinite(x) and math.isfinite(y):
+                self.vision_seen.put((None, (marker.cell_row, marker.cell_col), (x, y)))
+                return
+
+    def _apply_vision(self, now):
+        """Hand what the vision node saw since the last tick to the executor."""
+        while True:
+            try:
+                surface, cell, position = self.vision_seen.get_nowait()
+            except queue.Empty:
+                return
+            self.executor.observe_vision(now, surface, cell, position)
 
     # --- the mission loop (main thread) -------------------------------------------------------------------------
     def _due(self, now):
@@ -184,6 +222,7 @@ class NavigationNode:
                           % (now - self.watchdog.last_command_s, "hover" if failsafe == 1 else "land"))
             self.recorder.log.add(now, "planner_failsafe", action=failsafe)
             self.executor.command(failsafe, now)
+        self._apply_vision(now)
         self.executor.update(now, state)
         self.vehicle.flush(status.header.stamp)
         self.publish(status, state)
@@ -201,7 +240,10 @@ class NavigationNode:
                            explored_fraction=ex.exploration.fraction, target_found=ex.exploration.target_found,
                            battery_fraction=state.battery_fraction, takeoff_count=ex.takeoffs,
                            command_count=ex.commands_received, emergency=emergency, emergency_reason=reason,
-                           mission_time_s=stamp.to_sec())
+                           mission_time_s=stamp.to_sec(),
+                           surface_type=SurfaceObservation.UNKNOWN if ex.surface_type is None else ex.surface_type)
+        if ex.target_found_position_m is not None:
+            msg.target_position.x, msg.target_position.y = ex.target_found_position_m
         msg.header.stamp, msg.header.frame_id = stamp, conv.MAP_FRAME
         self.pub_state.publish(msg)
         tf = TransformStamped()
@@ -269,7 +311,8 @@ def main(argv=None):
     try:
         setup = MissionSetup(str(rospy.get_param("~map", "map-16A")), str(rospy.get_param("~conf", "conf7.1")),
                              rospy.get_param("~seed", 0), float(rospy.get_param("~max_run_time", 0.0)),
-                             str(rospy.get_param("~navigation", "navigation")))
+                             str(rospy.get_param("~navigation", "navigation")),
+                             str(rospy.get_param("~target_detection", "")))
         period_s = float(rospy.get_param("~planning_period_s", 10.0))
         if not period_s > 0:
             raise ValueError("~planning_period_s must be > 0, got %r" % period_s)

@@ -55,7 +55,7 @@ class LatestSlot(Generic[Item]):
 class PoseHistory:
     """The last poses by stamp (seconds), to find the one nearest to an image stamp. Thread-safe."""
 
-    def __init__(self, capacity: int = 200):
+    def __init__(self, capacity: int = 1000):
         self._stamps: Deque[float] = deque(maxlen=capacity)
         self._poses: Deque[Any] = deque(maxlen=capacity)
         self._lock = threading.Lock()
