@@ -1,6 +1,7 @@
 """Benchmark of the camera renderer and the vision core at the default image size, plus detection rates.
 
     python -m uav4pe_vision.bench [--map map-16A] [--frames 400] [--rates] [--rate-frames 100] [--seed 0]
+                                  [--threads N]
 
 The views follow a lawn-mower sweep of the map at the exploring altitude (1.2 m) and a descent over the target to
 the inspecting altitude (0.7 m), at changing yaw. It prints the per-frame time of rendering (the emulator's
@@ -69,9 +70,13 @@ def main(argv=None) -> int:
     parser.add_argument("--rates", action="store_true", help="also print the detection rates of the scenarios")
     parser.add_argument("--rate-frames", type=int, default=100, help="frames per scenario for --rates")
     parser.add_argument("--seed", type=int, default=0, help="seed of textures, noise and scenario poses")
+    parser.add_argument("--threads", type=int, default=0,
+                        help="OpenCV worker threads (cv2.setNumThreads); 0 keeps OpenCV's default")
     args = parser.parse_args(argv)
-    if args.frames < 10 or args.rate_frames < 1:
-        parser.error("--frames must be >= 10 and --rate-frames >= 1")
+    if args.frames < 10 or args.rate_frames < 1 or args.threads < 0:
+        parser.error("--frames must be >= 10, --rate-frames >= 1 and --threads >= 0")
+    if args.threads:
+        cv2.setNumThreads(args.threads)
     try:
         grid_map = load_map(args.map)
     except MapError as err:
