@@ -235,7 +235,8 @@ def _draw_ground(cells: np.ndarray, ppc: int, margin: int, px_per_m: float, conf
     padded = np.full((rows + 2 * margin, cols + 2 * margin), np.iinfo(np.int16).min, dtype=np.int16)
     padded[margin:margin + rows, margin:margin + cols] = cells
     colours = {DANGEROUS: RED_CARPET_RGB, SAFE: GREEN_CARPET_RGB, BOUNDARY: BOUNDARY_RGB}
-    palette = np.array(OUTSIDE_RGB, dtype=np.float32)[None, None, :].repeat(padded.shape[0], 0).repeat(padded.shape[1], 1)
+    palette = np.empty(padded.shape + (3,), dtype=np.float32)
+    palette[:] = OUTSIDE_RGB
     inside = padded != np.iinfo(np.int16).min
     palette[inside] = FLOOR_RGB
     for code, rgb in colours.items():

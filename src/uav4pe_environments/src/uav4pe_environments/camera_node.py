@@ -36,7 +36,8 @@ def camera_config_from_params(get_param) -> CameraConfig:
     kwargs = {}
     for name, kind in _CONFIG_PARAMS.items():
         value = get_param("~" + name, getattr(defaults, name))
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind is int and not isinstance(value, int)):
+        wrong_type = isinstance(value, bool) or not isinstance(value, (int, float))
+        if wrong_type or (kind is int and not isinstance(value, int)):
             raise ValueError("~%s: expected %s, got %r" % (name, "an integer" if kind is int else "a number", value))
         kwargs[name] = kind(value)
     offset = get_param("~camera_offset_body_m", list(defaults.camera_offset_body_m))

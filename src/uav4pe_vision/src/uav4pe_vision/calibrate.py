@@ -48,7 +48,8 @@ def _views(code, seed: int) -> List[np.ndarray]:
     return [camera.render(camera.pose(x, 0.0, z, yaw)) for z in ALTITUDES_M for yaw in (0.0, 0.7)]
 
 
-def measure(config: SurfaceConfig = SurfaceConfig(), gains: Sequence[float] = GAINS, seed: int = 0) -> List[ColourStats]:
+def measure(config: SurfaceConfig = SurfaceConfig(), gains: Sequence[float] = GAINS,
+            seed: int = 0) -> List[ColourStats]:
     rows = []
     for name, code in CLASSES:
         frames = _views(code, seed)
