@@ -207,3 +207,27 @@ def test_dangerous_touchdown_is_counted_as_unsafe():
     h.run(5)
     assert h.executor.unsafe_events == 1 and "unsafe" in h.kinds()
     assert dataclasses.is_dataclass(h.vehicle.state(0.0))
+
+
+@pytest.mark.parametrize("interrupt_at_s", [1.0, 3.6])
+def test_take_off_interrupted_by_another_flight_action_is_resumed_and_counted_once(interrupt_at_s):
+    h = Harness()
+    h.command(HOVER)
+    h.run(interrupt_at_s)  # 1.0 s: armed, waiting out the take-off delay; 3.6 s: climbing
+    assert h.executor.vehicle.dynamics.armed and h.executor.takeoffs == 0
+    h.command(EXPLORE)
+    h.run(15)
+    assert h.executor.takeoffs == 1 and h.executor.flight_state == EXPLORING
+    assert h.kinds().count("takeoff_started") == 1 and h.kinds().count("takeoff_complete") == 1
+
+
+def test_take_off_cut_short_by_land_is_not_counted():
+    h = Harness()
+    h.command(EXPLORE)
+    h.run(3.6)
+    h.command(LAND)
+    assert h.run(30, until=lambda s: s.executor.landed and s.executor.flight_state == LANDED)
+    assert h.executor.takeoffs == 0
+    h.command(HOVER)
+    h.run(15)
+    assert h.executor.takeoffs == 1

@@ -81,6 +81,7 @@ class ActionExecutor:
         self._emergency = False
         self._deferred: Optional[int] = None
         self.takeoff_locked = False
+        self._takeoff_climbing = False
         # counters and times the metrics read
         self.takeoffs = 0
         self.takeoff_failures = 0
@@ -256,7 +257,7 @@ class ActionExecutor:
         yield from self._idle()
 
     def _hover(self) -> Task:
-        if not self._airborne():
+        if self._needs_takeoff():
             if not (yield from self._takeoff()):
                 return
         else:
@@ -266,7 +267,7 @@ class ActionExecutor:
         yield from self._idle()
 
     def _inspect(self) -> Task:
-        if not self._airborne():
+        if self._needs_takeoff():
             if not (yield from self._takeoff()):
                 return
         self._set_state(INSPECTING)
@@ -284,7 +285,7 @@ class ActionExecutor:
                 self._emit("exploration_completed")
                 yield from self._land("exploration_completed")
             yield from self._idle()
-        if not self._airborne():
+        if self._needs_takeoff():
             if not (yield from self._takeoff()):
                 return
         altitude = self.config.altitudes.explore_m
@@ -319,6 +320,10 @@ class ActionExecutor:
         cell = self._cell_of(x, y)
         return cell if self._code_at(cell) != BOUNDARY else self._last_goal_cell
 
+    def _needs_takeoff(self) -> bool:
+        """Landed, or a take-off that another action interrupted (it is resumed, then counted once)."""
+        return self._takeoff_climbing or not self._airborne()
+
     def _takeoff(self) -> Iterator[None]:
         """Arm and climb to the exploring altitude; returns True once airborne and converged."""
         if self.takeoff_locked:
@@ -348,7 +353,10 @@ class ActionExecutor:
             yield
             if self.takeoff_locked:
                 return False
-        self._emit("takeoff_started")
+        resuming = self._takeoff_climbing
+        self._takeoff_climbing = True
+        if not resuming:
+            self._emit("takeoff_started")
         x0, y0, z0 = self._vs.position_enu_m
         self._setpoint = ("pos", x0, y0, z0)
         if not was_armed:
@@ -368,6 +376,7 @@ class ActionExecutor:
                 start = self._now
             yield
         self.takeoffs += 1
+        self._takeoff_climbing = False
         self._emit("takeoff_complete", takeoffs=self.takeoffs)
         self._set_state(HOVERING)
         return True
@@ -431,6 +440,7 @@ class ActionExecutor:
 
     def _land(self, reason: str) -> Iterator[None]:
         """Fly to the closest reachable safe cell, align, descend and wait for the touchdown disarm."""
+        self._takeoff_climbing = False  # a take-off cut short by a landing is not counted
         self._set_state(LANDING)
         if self.landed:
             self._set_state(LANDED)
