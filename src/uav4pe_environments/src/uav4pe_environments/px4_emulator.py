@@ -691,10 +691,12 @@ class Px4Emulator:
         if name == "EXTENDED_SYS_STATE":
             return c.MAVLink_extended_sys_state_message(c.MAV_VTOL_STATE_MC, self.landed_state())
         if name == "SYS_STATUS":
-            health = _SENSORS if self.battery >= self.params["BAT_LOW_THR"] else \
-                _SENSORS & ~c.MAV_SYS_STATUS_SENSOR_BATTERY
+            present = _SENSORS | c.MAV_SYS_STATUS_PREARM_CHECK
+            # the pre-arm bit is what ground stations (MAVSDK's is_armable, QGC's "Ready To Fly") read
+            health = present if self.battery >= self.params["BAT_LOW_THR"] else \
+                present & ~(c.MAV_SYS_STATUS_SENSOR_BATTERY | c.MAV_SYS_STATUS_PREARM_CHECK)
             current_ca = 1000 if self.armed else 50
-            return c.MAVLink_sys_status_message(_SENSORS, _SENSORS, health, 200, int(self._voltage_v() * 1000),
+            return c.MAVLink_sys_status_message(present, present, health, 200, int(self._voltage_v() * 1000),
                                                 current_ca, int(round(100 * self.battery)), 0, 0, 0, 0, 0, 0)
         if name == "BATTERY_STATUS":
             cells = int(self.params["BAT1_N_CELLS"])
