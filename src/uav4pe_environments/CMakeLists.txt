@@ -10,4 +10,8 @@ install(DIRECTORY launch maps rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATIO
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  add_rostest(test/mission_conf0.test)
+  add_rostest(test/rates.test)
+  add_rostest(test/land_over_danger.test)
+  add_rostest(test/planner_loss.test)
 endif()

@@ -15,6 +15,11 @@
   <arg name="out" default="" doc="folder of the run log, result and bag; empty = $ROS_HOME/runs"/>
   <arg name="run_name" default="" doc="file name stem of the run's files; empty = CONF_MAP_seedSEED"/>
   <arg name="battery_model" default="draining" doc="emulator battery: draining (600 s endurance) or constant"/>
+  <arg name="planner" default="true" doc="start the mission planner (false: actions come from elsewhere)"/>
+  <arg name="end_with_mission" default="true" doc="end the launch when the mission ends (navigation required)"/>
+  <arg name="planner_required" default="true" doc="end the launch if the planner dies"/>
+  <arg name="vision" default="true" doc="run the emulated camera and the vision node, and let the camera find the target (target_detection vision); false: reaching the target cell finds it"/>
+  <arg name="camera_rate" default="5" doc="camera frames per second of sim time (the navigation tick rate)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -24,7 +29,8 @@
     <param name="lockstep" value="true"/>
   </node>
 
-  <node pkg="uav4pe_navigation" type="navigation" name="uav4pe_navigation" output="screen" required="true">
+  <node pkg="uav4pe_navigation" type="navigation" name="uav4pe_navigation" output="screen"
+        required="$(arg end_with_mission)">
     <param name="map" value="$(arg map)"/>
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -33,13 +39,22 @@
     <param name="planning_period_s" value="$(arg planning_period)"/>
     <param name="out" value="$(arg out)"/>
     <param name="run_name" value="$(arg run_name)"/>
+    <param name="target_detection" value="$(eval 'vision' if arg('vision') else 'position')"/>
     <remap from="~command" to="/uav4pe_mission_planner/command"/>
     <remap from="~vehicle_status" to="/uavasr/status"/>
     <remap from="~vehicle_command" to="/uavasr/command"/>
+    <remap from="~vision/surface" to="/uav4pe_vision/surface"/>
+    <remap from="~vision/markers" to="/uav4pe_vision/markers"/>
   </node>
 
-  <node pkg="uav4pe_mission_planner" type="mission_planner" name="uav4pe_mission_planner" output="log"
-        required="true">
+  <include if="$(arg vision)" file="$(find uav4pe_vision)/launch/simulated_camera.launch">
+    <arg name="map" value="$(arg map)"/>
+    <arg name="rate" value="$(arg camera_rate)"/>
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+
+  <node if="$(arg planner)" pkg="uav4pe_mission_planner" type="mission_planner" name="uav4pe_mission_planner"
+        output="log" required="$(arg planner_required)">
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="planning_period_s" value="$(arg planning_period)"/>

@@ -24,7 +24,7 @@ Parameters
   ~publish_clock (bool, true): own /clock (the launch file sets /use_sim_time).
   ~speed (float, 0): simulated seconds per wall-clock second; 0 runs as fast as the lock-step allows.
   ~lockstep (bool, true): after each status message wait for the navigation's ~command of that tick before
-      advancing (so the ROS mode flies exactly like the headless simulator); ~lockstep_timeout_s (5.0) and
+      advancing (so the ROS mode flies exactly like the headless simulator); ~lockstep_timeout_s (30.0) and
       ~startup_timeout_s (120.0) bound the wait on the wall clock, after which the emulator carries on alone.
 As the owner of /clock the node paces itself on the wall clock (it defines ROS time); the other nodes use ROS time.
 """
@@ -279,7 +279,7 @@ def main(argv=None):
         return 1
     node = EmulatorNode(EmulatedVehicle(dyn, bat), speed, bool(rospy.get_param("~publish_clock", True)),
                         status_rate_hz, bool(rospy.get_param("~lockstep", True)),
-                        float(rospy.get_param("~lockstep_timeout_s", 5.0)),
+                        float(rospy.get_param("~lockstep_timeout_s", 30.0)),
                         float(rospy.get_param("~startup_timeout_s", 120.0)))
     rospy.loginfo("emulator: uavasr dynamics at %.0f Hz, battery %s, speed %s, lock-step %s", dyn.rate_hz,
                   bat.model, "max" if speed == 0 else "%gx" % speed, node.lockstep)

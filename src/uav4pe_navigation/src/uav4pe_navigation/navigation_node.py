@@ -21,7 +21,7 @@ Parameters
   length and the result record). ~seed (int, 0): recorded in the result. ~max_run_time (float, 0 = the
   configuration's). ~navigation (str, "navigation"): navigation settings preset or YAML file.
   ~planning_period_s (10.0), ~first_decision_s (0.0): when planner decisions are due; the tick at a due time
-  waits (up to ~planner_wait_s = 2.0 wall seconds, ~first_planner_wait_s = 60 for the first) for that decision,
+  waits (up to ~planner_wait_s = 5.0 wall seconds, ~first_planner_wait_s = 60 for the first) for that decision,
   so that the mission is the same as in the headless simulator (no wait while the failsafe is active). ~planner_timeout_periods (3): with no planner
   action for that many periods the navigation hovers, then (~failsafe_hover_s = 5) lands on the nearest safe cell.
   ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "").
@@ -323,7 +323,7 @@ def main(argv=None):
     out = str(rospy.get_param("~out", "")) or os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")),
                                                           "runs")
     node = NavigationNode(setup, period_s, float(rospy.get_param("~first_decision_s", 0.0)),
-                          float(rospy.get_param("~planner_wait_s", 2.0)),
+                          float(rospy.get_param("~planner_wait_s", 5.0)),
                           float(rospy.get_param("~first_planner_wait_s", 60.0)),
                           float(rospy.get_param("~planner_timeout_periods", 3.0)),
                           float(rospy.get_param("~failsafe_hover_s", 5.0)), out, str(rospy.get_param("~run_name", "")))
