@@ -196,3 +196,35 @@ def test_ground_station_protocol_params_mission_version():
         assert emulator.rates_hz["BATTERY_STATUS"] == pytest.approx(10.0)
         heartbeat_mode = px4_modes.decode_custom_mode(px4_modes.encode_custom_mode(6))
         assert heartbeat_mode == (6, 0)
+
+
+def test_tcp_link_to_a_tcp_server_emulator():
+    emulator = Px4Emulator(EmulatorConfig(url="tcpin://127.0.0.1:0")).start()
+    host, port = emulator.local_address
+    link = MavlinkLink(LinkConfig(url="tcp://%s:%d" % (host, port)))
+    try:
+        link.connect(timeout_s=5.0)
+        assert link.wait_for(lambda t: t.position_enu_m is not None, 2.0)
+        link.set_position_setpoint_enu((0.0, 0.0, 0.5))
+        link.request_offboard()
+        link.arm()
+        assert link.wait_for(lambda t: t.armed, 2.0)
+    finally:
+        link.close()
+        emulator.stop()
+
+
+def test_total_link_loss_autopilot_holds_then_lands_and_the_link_sees_it():
+    """Both directions cut: PX4's offboard-loss failsafe (hold, then land) on the autopilot side, link loss and
+    the failsafe on the companion side."""
+    lost = threading.Event()
+    params = {"COM_OF_LOSS_T": 0.5, "COM_FAIL_ACT_T": 1.0}
+    with linked_pair(emulator_kwargs={"speed": 2.0, "params": params},
+                     link_callbacks={"on_link_lost": lambda reason: lost.set()}) as (link, emulator):
+        take_off(link, emulator)
+        emulator.mute_tx = emulator.mute_rx = True
+        assert lost.wait(4.0)
+        wait_until(lambda: emulator.state().failsafe.startswith("offboard_loss"), 3.0, "offboard-loss failsafe")
+        wait_until(lambda: not emulator.state().armed, 20.0, "failsafe landing and disarm")
+        emulator.mute_tx = emulator.mute_rx = False
+        assert link.wait_for(lambda t: not t.link_lost and not t.armed and not t.failsafe_active, 4.0)
