@@ -153,13 +153,17 @@ class StubbornVehicle(EmulatedVehicle):
 
 
 def test_refused_arming_is_retried_and_reported():
-    h = Harness(vehicle=StubbornVehicle(refusals=2))
+    # requests repeat every second; an attempt fails after 5 s: requests at 0..4 s (refused) fail the first
+    # attempt, those at 5 and 6 s are refused too, the one at 7 s is accepted
+    h = Harness(vehicle=StubbornVehicle(refusals=7))
     h.command(HOVER)
-    h.run(10.1)  # attempts at 0 s and 5 s time out after 5 s each; the third, at 10 s, is accepted
-    assert h.executor.takeoff_failures == 2 and h.executor.flight_state == LANDED
-    assert h.kinds().count("takeoff_failed") == 2
+    h.run(7.0)
+    assert h.executor.takeoff_failures == 1 and h.executor.flight_state == LANDED
+    assert h.kinds().count("takeoff_failed") == 1 and not h.vehicle.dynamics.armed
+    h.run(0.4)
+    assert h.vehicle.dynamics.armed
     h.run(15)
-    assert h.executor.flight_state == HOVERING
+    assert h.executor.flight_state == HOVERING and h.executor.takeoff_failures == 1
 
 
 def test_full_exploration_ends_landed():

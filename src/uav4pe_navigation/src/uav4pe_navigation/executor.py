@@ -47,6 +47,7 @@ LANDED, HOVERING, EXPLORING, INSPECTING, LANDING = range(5)
 STATE_NAMES = ("LANDED", "HOVERING", "EXPLORING", "INSPECTING", "LANDING")
 
 Task = Generator[None, None, object]
+REQUEST_PERIOD_S = 1.0  # how often an unanswered arm / OFFBOARD request is repeated during a take-off attempt
 LEAD_FRACTION = 0.5  # a setpoint held for one tick aims at the flight line's point at mid-tick
 
 
@@ -172,8 +173,8 @@ class ActionExecutor:
 
     def _stream_setpoint(self) -> None:
         sp = self._setpoint
-        if sp is None or self._vs is None or not self._vs.armed:
-            return
+        if sp is None or self._vs is None:
+            return  # (streamed while disarmed too: PX4 accepts OFFBOARD only with setpoints already streaming)
         if sp[0] == "pos":
             self.vehicle.send_position_target(sp[1], sp[2], sp[3])
         else:
@@ -336,6 +337,7 @@ class ActionExecutor:
         altitude = self.config.altitudes.explore_m
         was_armed = self._vs.armed
         attempt_start = None
+        last_request = None
         while not (self._vs.armed and self._vs.mode == "OFFBOARD"):
             if attempt_start is None or self._now - attempt_start >= fg.arm_timeout_s:
                 if attempt_start is not None:
@@ -344,8 +346,10 @@ class ActionExecutor:
                                armed=self._vs.armed, mode=self._vs.mode)
                 attempt_start = self._now
                 x, y, z = self._vs.position_enu_m
-                self._setpoint = ("pos", x, y, z)
-                self._stream_setpoint_now()  # PX4 wants setpoints streaming before it accepts OFFBOARD
+                self._setpoint = ("pos", x, y, z)  # streamed from now on: PX4 wants setpoints before OFFBOARD
+                self._stream_setpoint_now()
+            if last_request is None or self._now - last_request >= REQUEST_PERIOD_S:
+                last_request = self._now  # (re-)request about once a second until accepted
                 if self._vs.mode != "OFFBOARD":
                     self.vehicle.request_mode("OFFBOARD")
                 if not self._vs.armed:
