@@ -194,3 +194,38 @@ def test_command_line_process_speaks_mavlink(tmp_path):
         proc.wait(timeout=5)
         listener.close()
     assert proc.returncode == 0
+
+
+def test_second_link_serves_a_ground_station_alongside_the_companion():
+    def udp():
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        sock.bind(("127.0.0.1", 0))
+        sock.settimeout(3.0)
+        return sock
+    companion, gcs = udp(), udp()
+    emulator = Px4Emulator(EmulatorConfig(url="udp://127.0.0.1:0@127.0.0.1:%d" % companion.getsockname()[1],
+                                          gcs_url="udp://127.0.0.1:0@127.0.0.1:%d" % gcs.getsockname()[1])).start()
+    try:
+        parsers = {name: mavlink2.MAVLink(None) for name in ("companion", "gcs")}
+
+        def receive(sock, name, wanted, deadline_s=3.0):
+            end = time.monotonic() + deadline_s
+            while time.monotonic() < end:
+                data, sender = sock.recvfrom(65535)
+                for m in parsers[name].parse_buffer(data) or []:
+                    if m.get_type() == wanted:
+                        return m, sender
+            raise AssertionError("no %s on the %s link" % (wanted, name))
+        receive(companion, "companion", "HEARTBEAT")
+        _, emulator_gcs_address = receive(gcs, "gcs", "HEARTBEAT")
+        station = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
+        gcs.sendto(station.command_long_encode(1, 1, mavlink2.MAV_CMD_REQUEST_MESSAGE, 0,
+                                               mavlink2.MAVLINK_MSG_ID_AUTOPILOT_VERSION, 0, 0, 0, 0, 0, 0)
+                   .pack(station), emulator_gcs_address)
+        ack, _ = receive(gcs, "gcs", "COMMAND_ACK")
+        assert (ack.command, ack.result) == (512, mavlink2.MAV_RESULT_ACCEPTED)
+        assert ack.target_system == 255
+    finally:
+        emulator.stop()
+        companion.close()
+        gcs.close()

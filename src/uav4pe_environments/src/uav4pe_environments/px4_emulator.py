@@ -2,7 +2,9 @@
 
 It talks like PX4 SITL's offboard/API link: binds UDP 127.0.0.1:14580 and sends to 127.0.0.1:14540 (then to
 whoever talks to it), system 1 component 1, MAV_AUTOPILOT_PX4, PX4 `custom_mode` encoding. Any transport URL of
-`uav4pe_navigation.mavlink_transport` works (a serial device or pty for the real-mode path, TCP).
+`uav4pe_navigation.mavlink_transport` works (a serial device or pty for the real-mode path, TCP). An optional
+second link (`gcs_url`, e.g. PX4 SITL's GCS link udp://127.0.0.1:18570@127.0.0.1:14550) serves a ground station
+such as QGroundControl at the same time; every message goes out on both links.
 
 Behaviour modelled on PX4 (v1.14 era; parameter names are PX4's and can be read/set over MAVLink):
 
@@ -30,6 +32,7 @@ Command line: `uav4pe-px4-emulator --help`.
 """
 import argparse
 import math
+import select
 import signal
 import sys
 import threading
@@ -98,6 +101,7 @@ _ESTIMATOR_GOOD = (mavlink2.ESTIMATOR_ATTITUDE | mavlink2.ESTIMATOR_VELOCITY_HOR
 class EmulatorConfig:
     """Settings of the emulator (the command-line flags map one to one)."""
     url: str = DEFAULT_URL
+    gcs_url: str = ""                       # optional second link for a ground station (PX4 SITL: 18570 -> 14550)
     system_id: int = 1
     component_id: int = 1
     speed: float = 1.0                      # physics time per wall time
@@ -117,6 +121,8 @@ class EmulatorConfig:
 
     def __post_init__(self):
         parse_url(self.url)
+        if self.gcs_url:
+            parse_url(self.gcs_url)
         if not self.speed > 0:
             raise ValueError("EmulatorConfig.speed must be > 0, got %r" % self.speed)
         if not self.physics_rate_hz > 0:
@@ -175,6 +181,7 @@ class Px4Emulator:
         self.rates_hz.update(self.config.rates_hz)
         self._transport = transport
         self._codec: Optional[MavlinkCodec] = None
+        self._gcs_codec: Optional[MavlinkCodec] = None
         self._lock = threading.RLock()
         self._stop = threading.Event()
         self._thread: Optional[threading.Thread] = None
@@ -220,7 +227,7 @@ class Px4Emulator:
                 battery_remaining=self.battery, setpoints_received=self.setpoints_received,
                 offboard_stream_ok=self._stream_ok(self._clock()),
                 vision_poses_received=self.vision_poses_received,
-                bad_frames=self._codec.bad_frames if self._codec else 0, failsafe=self._failsafe)
+                bad_frames=sum(c.bad_frames for c in self._codecs()), failsafe=self._failsafe)
 
     @property
     def mode(self) -> str:
@@ -251,6 +258,9 @@ class Px4Emulator:
         if self._transport is not None:
             self._transport.close()
             self._transport = None
+        if self._gcs_codec is not None:
+            self._gcs_codec.transport.close()
+            self._gcs_codec = None
 
     def run(self) -> None:
         """The I/O loop: receive and handle, advance the physics and the streams, send; until stop()."""
@@ -262,12 +272,16 @@ class Px4Emulator:
             self._flush()
             wake = min(self._last_advance_wall_s + period, min(self._next_stream_s.values()))
             try:
-                readable = self._transport.wait_readable(wake - self._clock())
+                codecs = self._codecs()
+                readable, _, _ = select.select([c.transport.fileno() for c in codecs], [], [],
+                                               max(0.0, wake - self._clock()))
+                for codec in codecs:
+                    if codec.transport.fileno() in readable:
+                        messages = codec.receive()
+                        now = self._clock()
+                        for message in messages:
+                            self.handle(message, now)
                 if readable:
-                    messages = self._codec.receive()
-                    now = self._clock()
-                    for message in messages:
-                        self.handle(message, now)
                     self._flush()
             except (ConnectionError, OSError) as exc:
                 if self._stop.is_set():
@@ -280,14 +294,21 @@ class Px4Emulator:
             self._transport = open_transport(self.config.url)
         if self._codec is None or self._codec.transport is not self._transport:
             self._codec = MavlinkCodec(self._transport, self.config.system_id, self.config.component_id)
+        if self.config.gcs_url and self._gcs_codec is None:
+            self._gcs_codec = MavlinkCodec(open_transport(self.config.gcs_url), self.config.system_id,
+                                           self.config.component_id)
+
+    def _codecs(self) -> List[MavlinkCodec]:
+        return [c for c in (self._codec, self._gcs_codec) if c is not None]
 
     def _flush(self) -> None:
         with self._lock:
             out, self.outbox = self.outbox, []
         if self.mute_tx:
             return
-        for message in out:
-            self._codec.send(message)
+        for codec in self._codecs():
+            for message in out:
+                codec.send(message)
 
     def _emit(self, message) -> None:
         self.outbox.append(message)
@@ -848,6 +869,9 @@ def build_arg_parser() -> argparse.ArgumentParser:
     parser.add_argument("--url", default=DEFAULT_URL,
                         help="transport URL (default %(default)s; udp://BIND@REMOTE, udpin://, tcpin://, "
                              "serial:///dev/DEVICE:BAUD)")
+    parser.add_argument("--gcs-url", default="",
+                        help="optional second link for a ground station, e.g. udp://127.0.0.1:18570@127.0.0.1:14550 "
+                             "(QGroundControl listens on 14550)")
     parser.add_argument("--speed", type=float, default=1.0, help="physics speed factor (default 1)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--battery-model", choices=("px4_sitl", "persistent"), default="px4_sitl")
@@ -872,7 +896,7 @@ def config_from_args(args) -> EmulatorConfig:
             params[name.strip()] = float(value)
         except ValueError:
             raise ValueError("--param %r: value is not a number" % item) from None
-    return EmulatorConfig(url=args.url, speed=args.speed, seed=args.seed, battery_model=args.battery_model,
+    return EmulatorConfig(url=args.url, gcs_url=args.gcs_url, speed=args.speed, seed=args.seed, battery_model=args.battery_model,
                           initial_battery=args.initial_battery, position_noise_std_m=args.position_noise,
                           wind_gust_std_mps=args.wind_gust, params=params)
 
