@@ -6,8 +6,14 @@ if [ ! -f "$_uav4pe_root/.venv/bin/activate" ] || [ ! -f "$_uav4pe_root/devel/se
   unset _uav4pe_root
   return 1 2>/dev/null || exit 1
 fi
-source "$_uav4pe_root/.venv/bin/activate"
-source "$_uav4pe_root/devel/setup.bash"
+# Sourced from inside a function called without arguments, so that the caller's arguments (./uav4pe sim --help,
+# ./test.sh -k x) never reach catkin's setup script, which would parse them as its own options.
+_uav4pe_enter() {
+  source "$_uav4pe_root/.venv/bin/activate"
+  source "$_uav4pe_root/devel/setup.bash"
+}
+_uav4pe_enter
+unset -f _uav4pe_enter
 export ROS_HOME="${ROS_HOME:-$_uav4pe_root/.ros_home}"
 export ROS_IP="${ROS_IP:-127.0.0.1}"
 export MAVLINK20=1
