@@ -171,7 +171,6 @@ class RunPayload:
     result_json: str
     log_zlib: bytes
     success: bool
-    error: str = ''
 
 
 @functools.lru_cache(maxsize=64)
