@@ -4,6 +4,7 @@ motion-capture poses from a test publisher: preflight, take-off, emergency stop;
 motion capture. Ephemeral ports only; each test starts its launch against the session's private master."""
 import json
 import os
+import pathlib
 import socket
 import threading
 import time
@@ -34,35 +35,35 @@ def _drain(proc, sink):
         sink.append(line.decode("utf-8", "replace"))
 
 
-def test_emulation_mission_writes_the_simulation_log_and_result(spawn, tmp_path):
-    port = _free_udp_port()
-    proc = spawn("roslaunch", "uav4pe_environments", "emulation.launch", "fcu_url:=udpin://127.0.0.1:%d" % port,
-                 "emulator_url:=udp://127.0.0.1:0@127.0.0.1:%d" % port, "speed:=3", "max_run_time:=45",
-                 "conf:=conf7.1", "map:=map-16A", "seed:=1", "out:=%s" % tmp_path, "run_name:=emulation")
-    output = []
-    threading.Thread(target=_drain, args=(proc, output), daemon=True).start()
-    try:
-        proc.wait(timeout=150)
-    except Exception:
-        pytest.fail("emulation.launch did not finish in 150 s:\n" + "".join(output[-40:]))
-    log = "".join(output)
-    result_path = tmp_path / "emulation.result.json"
-    assert result_path.is_file(), log[-3000:]
-    result = json.loads(result_path.read_text())
+def test_emulation_mission_writes_the_simulation_log_and_result(tmp_path):
+    """A campaign-style emulation run (its own master, emulation.launch, the bundled emulator): the same event log
+    and result record as the headless simulation mode."""
+    from uav4pe_environments.emulation_runner import SEED_MODULUS, run_emulation
+    from uav4pe_environments.maps import load_map
+    from uav4pe_experiments.campaign import RunSpec
+    from uav4pe_experiments.simulator import run_mission
+    from uav4pe_mission_planner.config import load_config
+    conf_file = next(p for p in (pathlib.Path(__file__).resolve().parents[2] / "uav4pe_mission_planner" / "config")
+                     .iterdir() if p.stem == "conf7.1")
+    seed = SEED_MODULUS + 1                     # reduced to 1 for the 32-bit ROS parameters
+    spec = RunSpec(mode="emulation", experiment_type="emulation", conf="conf7.1", config_text=conf_file.read_text(),
+                   config_suffix=conf_file.suffix, map_name="map-16A", run_index=0, seed=seed, max_run_time_s=45.0,
+                   exp_dir="emulation/conf7.1/Exp-test")
+    result, log_path = run_emulation(spec, load_config(conf_file), load_map("map-16A"), tmp_path / "run", speed=3.0)
+    assert result["type"] == "emulation" and result["seed"] == 1
     assert result["endReason"] == "max_run_time" and result["maxRunTime_s"] == 45.0
     assert result["takeoffsCount"] >= 1 and result["flightTime_s"] > 10.0
-    assert result["unsafeEvents"] == 0 and result["actionsTotal"] >= 4
-    events = [json.loads(line) for line in (tmp_path / "emulation.events.jsonl").read_text().splitlines()]
+    assert result["unsafeEvents"] == 0 and len(result["actionSequence"]) >= 4
+    events = [json.loads(line) for line in log_path.read_text().splitlines()]
     kinds = {e["event"] for e in events}
     assert {"run_start", "decision", "takeoff_started", "takeoff_complete"} <= kinds
-    # the same record as the headless simulation mode
-    from uav4pe_experiments.simulator import run_mission
-    run_mission(conf="conf7.1", map_name="map-16A", seed=1, out_dir=str(tmp_path / "sim"),
-                            max_run_time_s=45.0)
+    assert "autopilot 1/1" in (tmp_path / "run" / "emulation.log").read_text()
+    run_mission(conf="conf7.1", map_name="map-16A", seed=1, out_dir=str(tmp_path / "sim"), max_run_time_s=45.0)
     sim_result = json.loads(next((tmp_path / "sim").glob("*.result.json")).read_text())
     assert set(sim_result) == set(result)
-    assert sim_result["takeoffsCount"] >= 1
-    assert "autopilot 1/1" in log
+    sim_kinds = {json.loads(line)["event"] for line in next((tmp_path / "sim").glob("*.events.jsonl"))
+                 .read_text().splitlines()}
+    assert {"run_start", "decision", "takeoff_started", "takeoff_complete"} <= sim_kinds
 
 
 class MocapPublisher:
