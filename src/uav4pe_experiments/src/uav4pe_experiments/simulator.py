@@ -14,30 +14,21 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import pathlib
 import time
 from typing import Any, Optional, Tuple, Union
 
 from uav4pe_environments.maps import GridMap, load_map
 from uav4pe_navigation.config import NavigationConfig, load_navigation_config
-from uav4pe_navigation.executor import ACTION_NAMES, ActionExecutor
+from uav4pe_navigation.executor import ActionExecutor
 from uav4pe_navigation.geometry import cell_to_world
 from uav4pe_navigation.vehicle import EmulatedVehicle
 
 from uav4pe_experiments.metrics import MissionResult
-from uav4pe_experiments.runlog import EventLog, write_json_atomic
+from uav4pe_experiments.recorder import MissionRecorder
 
 
 class SimulationError(ValueError):
     """Bad simulator input (the message says which)."""
-
-
-def _info_field(info: Any, name: str, default=None):
-    if info is None:
-        return default
-    if isinstance(info, dict):
-        return info.get(name, default)
-    return getattr(info, name, default)
 
 
 def default_max_run_time(config: Any) -> float:
@@ -110,26 +101,22 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     ticks_per_decision = max(1, int(round(decision_period_s / nav_dt)))
     n_ticks = int(math.ceil(max_run_time_s / nav_dt - 1e-9))
 
-    log = EventLog()
+    recorder = MissionRecorder(conf, grid_map.name, seed, max_run_time_s, nav_config.strategy,
+                               nav_config.battery.model, nav_name, decision_period_s)
     x0, y0 = cell_to_world(*grid_map.start_cell, cell_size_m=grid_map.cell_size_m, origin_cell=grid_map.start_cell)
     vehicle = EmulatedVehicle(nav_config.dynamics, nav_config.battery, position_enu_m=(x0, y0, 0.0))
-    executor = ActionExecutor(grid_map, vehicle, nav_config, emit=log)
-    log.add(0.0, "run_start", conf=conf, map=grid_map.name, seed=seed, max_run_time_s=max_run_time_s,
-            strategy=nav_config.strategy, battery_model=nav_config.battery.model, navigation=nav_name,
-            decision_period_s=decision_period_s)
+    executor = ActionExecutor(grid_map, vehicle, nav_config, emit=recorder.log)
     policy.reset()
 
-    sequence = []
-    tree_queries = 0
+    sequence = recorder.sequence
     last_action = None
-    lowest_battery = vehicle.battery.fraction
-    path_length = 0.0
-    px, py, pz = vehicle.dynamics.position_enu_m
+    dynamics = vehicle.dynamics
+    battery = vehicle.battery
+    recorder.sample(dynamics.position_enu_m, battery.fraction)
     t_planner = t_nav = t_dyn = t_vision = 0.0
     perf = time.perf_counter
     end_reason = "max_run_time"
     now = 0.0
-    dynamics = vehicle.dynamics
     for tick in range(n_ticks + 1):
         now = tick * nav_dt
         if executor.mission_complete:
@@ -146,12 +133,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
             action, info = policy.act()
             t_planner += perf() - t0
             action = int(action)
-            queries = _info_field(info, "tree_queries", 0) or 0
-            tree_queries += int(queries)
-            log.add(now, "decision", action=action, name=ACTION_NAMES[action] if 0 <= action < 5 else None,
-                    observed_state=executor.flight_state, tree_queries=int(queries),
-                    root_values=_info_field(info, "root_values"), belief=_info_field(info, "belief"))
-            sequence.append(action)
+            recorder.decision(now, action, info, executor.flight_state)
             last_action = action
             executor.command(action, now)
         if vision is not None:
@@ -162,41 +144,16 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         vehicle.advance(steps_per_tick)
         t_dyn += perf() - t1
         t_nav += t1 - t0
-        b = vehicle.battery.fraction
-        if b < lowest_battery:
-            lowest_battery = b
-        qx, qy, qz = dynamics.x, dynamics.y, dynamics.z
-        if qx != px or qy != py or qz != pz:
-            path_length += math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2)
-            px, py, pz = qx, qy, qz
+        recorder.sample((dynamics.x, dynamics.y, dynamics.z), battery.fraction)
 
-    exploration = executor.exploration
     wall = time.perf_counter() - wall_start
-    result = MissionResult(
-        conf=conf, map=grid_map.name, seed=seed, targetFound=int(exploration.target_found),
-        exploredArea=round(100.0 * exploration.fraction, 2), takeoffsCount=executor.takeoffs,
-        actionSequence=sequence, actionsToFullExploration=executor.full_exploration_action_index,
-        fullyExplored=exploration.complete, flightTime_s=round(dynamics.armed_time_s, 3),
-        pathLength_m=round(path_length, 3), lowestBattery=round(lowest_battery, 4),
-        emergencyLandings=executor.emergency_landings, timeToTarget_s=executor.target_found_time_s,
-        timeToFullExploration_s=executor.full_exploration_time_s, unsafeEvents=executor.unsafe_events,
-        missionTime_s=round(now, 3), maxRunTime_s=float(max_run_time_s), endReason=end_reason,
-        strategy=nav_config.strategy, batteryModel=nav_config.battery.model, navigationSettings=nav_name,
-        decisionPeriod_s=float(decision_period_s), treeQueriesTotal=tree_queries,
-        timing={"total_s": round(wall, 4), "planner_s": round(t_planner, 4), "navigation_s": round(t_nav, 4),
-                "dynamics_s": round(t_dyn, 4)})
+    timing = {"total_s": round(wall, 4), "planner_s": round(t_planner, 4), "navigation_s": round(t_nav, 4),
+              "dynamics_s": round(t_dyn, 4)}
     if vision is not None:
-        result.timing["vision_s"] = round(t_vision, 4)
-    log.add(now, "run_end", reason=end_reason, explored_pct=result.exploredArea, target_found=result.targetFound,
-            actions_total=result.actionsTotal)
+        timing["vision_s"] = round(t_vision, 4)
+    result = recorder.finish(now, end_reason, executor, dynamics.armed_time_s, timing)
     if out_dir is not None:
-        name = run_name or "%s_%s_seed%d" % (conf, grid_map.name, seed)
-        out = pathlib.Path(out_dir)
-        events_path = out / (name + ".events.jsonl")
-        result.eventLog = events_path.name
-        log.write(events_path)
-        write_json_atomic(out / (name + ".result.json"), result.to_record())
-    result.events = log.events
+        recorder.write(result, out_dir, run_name)
     return result
 
 
