@@ -68,3 +68,16 @@ def test_search_command_line(tmp_path, capsys):
     assert (tmp_path / 's' / 'conf-search-best.yaml').is_file()
     assert cli.main(['search', '--base', 'conf99', '--study-db', str(tmp_path / 'x.db'), '--quiet']) == 2
     assert "unknown configuration 'conf99'" in capsys.readouterr().err
+
+
+def _always_crash(spec, config, grid_map, workdir):
+    raise RuntimeError('simulator crashed')
+
+
+def test_a_search_whose_trials_keep_failing_stops_with_the_reason(tmp_path):
+    campaign.register_mode(campaign.ModeSpec('crash-test', 'simulation', _always_crash))
+    try:
+        with pytest.raises(CampaignError, match='3 trials in a row had failed runs .*simulator crashed'):
+            search.run_search(_settings(tmp_path, 5, mode='crash-test'), lambda: campaign.LocalBackend(1))
+    finally:
+        del campaign.MODES['crash-test']

@@ -43,6 +43,7 @@ SEARCH_SPACE: Dict[str, Tuple[float, float]] = {
 }
 OBJECTIVES = ('explored_ratio', 'success_rate')
 SAMPLERS = ('tpe', 'nsga2')
+MAX_FAILED_TRIALS_IN_A_ROW = 3
 
 
 def objective_value(rows: Sequence[Dict[str, Any]], objective: str) -> float:
@@ -155,6 +156,7 @@ def run_search(settings: SearchSettings, make_backend: Callable[[], Any],
         return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
 
     backend = make_backend()
+    failures_in_a_row = 0
     try:
         while completed() < settings.trials:
             trial = study.ask()
@@ -171,7 +173,12 @@ def run_search(settings: SearchSettings, make_backend: Callable[[], Any],
             progress = campaign.run_campaign(manifest, backend, close_when_done=False)
             if progress.failed:
                 study.tell(trial, state=TrialState.FAIL)
+                failures_in_a_row += 1
+                if failures_in_a_row >= MAX_FAILED_TRIALS_IN_A_ROW:
+                    raise CampaignError(f'{failures_in_a_row} trials in a row had failed runs (last: '
+                                        f'{progress.errors[0]}); stopping the search')
                 continue
+            failures_in_a_row = 0
             value = objective_value(list(campaign.result_rows(trial_dir)), settings.objective)
             study.tell(trial, value)
             on_trial(completed(), settings.trials, value, study.best_value)
