@@ -40,6 +40,8 @@
     <param name="out" value="$(arg out)"/>
     <param name="run_name" value="$(arg run_name)"/>
     <param name="target_detection" value="$(eval 'vision' if arg('vision') else 'position')"/>
+    <!-- vision lock-step: each tick waits for the camera frame due then, so sim speed cannot outrun the camera -->
+    <param name="vision_rate_hz" value="$(eval float(arg('camera_rate')) if arg('vision') else 0.0)"/>
     <remap from="~command" to="/uav4pe_mission_planner/command"/>
     <remap from="~vehicle_status" to="/uavasr/status"/>
     <remap from="~vehicle_command" to="/uavasr/command"/>

@@ -1,26 +1,36 @@
 """The emulated downward camera node: renders what the UAV's camera sees over the map, from the emulator's pose.
 
-Subscribes
-  pose (geometry_msgs/PoseStamped, ENU map frame): the UAV pose; remap to the emulator's /uavasr/pose.
+Subscribes (one of, by ~pose_source)
+  pose (geometry_msgs/PoseStamped, ENU map frame), ~pose_source "pose": the UAV pose, e.g. the emulator's
+      /uavasr/pose (50 Hz: the emulator then publishes every dynamics step, which slows a lock-step simulation);
+  vehicle_status (uav4pe_msgs/VehicleStatus), ~pose_source "vehicle_status": the emulator's /uavasr/status,
+      once per navigation tick (position and yaw), the cheap choice for the simulation mode.
 Publishes
+  ~pose (geometry_msgs/PoseStamped): the pose of each frame, with the frame's stamp (for the vision node).
   ~image_raw (sensor_msgs/Image, rgb8) and ~camera_info (sensor_msgs/CameraInfo, plumb_bob without distortion),
-      at ~rate_hz of ROS time, each stamped with the pose it shows (so the vision node pairs them exactly). No
-      new pose since the last frame means no new frame (a paused lock-step simulation publishes nothing).
+      at ~rate_hz of the poses' time: the first pose at or after each frame time (a multiple of 1/rate_hz) is
+      rendered, and the frame carries that pose's stamp (so the vision node pairs them exactly). Frames follow
+      the pose stream, not a timer: with sim time running many times faster than the wall clock, or paused by a
+      lock-step simulation, the camera keeps exactly the rate of simulated time. A pose repeated with the stamp
+      of the last frame (the lock-step emulator repeats its first state until the navigation answers)
+      republishes that frame unchanged, for subscribers that came late.
 Parameters
   ~map (str, "map-16A"): map name or .map file. ~rate_hz (25), ~width_px (256), ~height_px (192),
   ~hfov_rad (1.166746), ~noise_std (7.65, 8-bit units), ~marker_id (0), ~camera_offset_body_m ([0, 0, 0]):
   uav4pe_environments.camera.CameraConfig. ~seed (int, 0): textures and pixel noise. ~frame_id (str,
   "camera_optical"): frame of the images. ~min_height_m (0.05): a landed UAV's camera is rendered from this height.
+  ~pose_source (str, "pose"): "pose" or "vehicle_status", see above.
 Bad parameters stop the node with a one-line error naming the parameter.
 """
+import math
 import sys
-import threading
 
 import numpy as np
 import rospy
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
+from uav4pe_msgs.msg import VehicleStatus
 
 from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_environments.maps import MapError, load_map
@@ -64,28 +74,37 @@ class CameraNode:
         self._camera = camera
         self._frame_id = frame_id
         self._min_height_m = min_height_m
-        self._lock = threading.Lock()
-        self._pose = None
-        self._last_stamp = None
-        self._period = rospy.Duration(1.0 / rate_hz)
+        self._period_s = 1.0 / rate_hz
+        self._next_frame_s = -math.inf
+        self._last = None  # (stamp, Image, CameraInfo) of the last frame
         self._image_pub = rospy.Publisher("~image_raw", Image, queue_size=2)
         self._info_pub = rospy.Publisher("~camera_info", CameraInfo, queue_size=2)
-        self._pose_sub = rospy.Subscriber("pose", PoseStamped, self._on_pose, queue_size=5)
-        self._timer = None
+        self._pose_pub = rospy.Publisher("~pose", PoseStamped, queue_size=5)
+        self._pose_sub = None
 
-    def start(self):
-        self._timer = rospy.Timer(self._period, self._tick)
+    def start(self, pose_source: str):
+        if pose_source == "vehicle_status":
+            self._pose_sub = rospy.Subscriber("vehicle_status", VehicleStatus, self._on_status, queue_size=5,
+                                              tcp_nodelay=True)
+        else:
+            self._pose_sub = rospy.Subscriber("pose", PoseStamped, self._on_pose, queue_size=5, tcp_nodelay=True)
+
+    def _on_status(self, msg):
+        pose = PoseStamped(header=msg.header)
+        pose.pose.position = msg.position
+        pose.pose.orientation.z, pose.pose.orientation.w = math.sin(msg.yaw_rad / 2.0), math.cos(msg.yaw_rad / 2.0)
+        self._on_pose(pose)
 
     def _on_pose(self, msg):
-        with self._lock:
-            self._pose = msg
-
-    def _tick(self, _event):
-        with self._lock:
-            msg = self._pose
-        if msg is None or msg.header.stamp == self._last_stamp:
+        """Render when a frame is due; about a millisecond of work, no waiting."""
+        if self._last is not None and msg.header.stamp == self._last[0]:
+            for pub, out in zip((self._pose_pub, self._info_pub, self._image_pub), self._last[1:]):
+                pub.publish(out)
             return
-        self._last_stamp = msg.header.stamp
+        stamp_s = msg.header.stamp.to_sec()
+        if stamp_s + 1e-6 < self._next_frame_s and stamp_s >= self._next_frame_s - 2 * self._period_s:
+            return  # not due yet (a stamp far before the next frame time means time was reset: render)
+        self._next_frame_s = (math.floor(stamp_s / self._period_s + 1e-6) + 1) * self._period_s
         p, q = msg.pose.position, msg.pose.orientation
         roll, pitch, yaw = quaternion_to_euler(q.w, q.x, q.y, q.z)
         pose = self._camera.pose(p.x, p.y, max(p.z, self._min_height_m), yaw, roll, pitch)
@@ -95,8 +114,12 @@ class CameraNode:
             rospy.logwarn_throttle(5.0, "camera: no frame at this pose: %s" % err)
             return
         header = Header(stamp=msg.header.stamp, frame_id=self._frame_id)
-        self._image_pub.publish(image_message(frame, header))
-        self._info_pub.publish(camera_info_message(self._camera, header))
+        frame_pose = PoseStamped(header=Header(stamp=msg.header.stamp, frame_id=msg.header.frame_id or "map"),
+                                 pose=msg.pose)
+        self._last = (msg.header.stamp, frame_pose, camera_info_message(self._camera, header),
+                      image_message(frame, header))
+        for pub, out in zip((self._pose_pub, self._info_pub, self._image_pub), self._last[1:]):
+            pub.publish(out)
 
 
 def main(argv=None):
@@ -110,14 +133,17 @@ def main(argv=None):
         min_height = float(rospy.get_param("~min_height_m", 0.05))
         if not min_height > 0.0:
             raise ValueError("~min_height_m: must be positive, got %r" % min_height)
+        pose_source = rospy.get_param("~pose_source", "pose")
+        if pose_source not in ("pose", "vehicle_status"):
+            raise ValueError("~pose_source: expected 'pose' or 'vehicle_status', got %r" % (pose_source,))
     except (ValueError, MapError) as err:
         rospy.logfatal("camera: %s" % err)
         sys.exit(2)
     camera = DownwardCamera.from_grid_map(grid_map, config, np.random.default_rng(seed))
-    CameraNode(camera, config.rate_hz, str(rospy.get_param("~frame_id", "camera_optical")), min_height).start()
-    rospy.loginfo("camera: %dx%d at %.1f Hz over %s, pose from %s" % (config.width_px, config.height_px,
-                                                                   config.rate_hz, grid_map.name,
-                                                                   rospy.resolve_name("pose")))
+    CameraNode(camera, config.rate_hz, str(rospy.get_param("~frame_id", "camera_optical")),
+               min_height).start(pose_source)
+    rospy.loginfo("camera: %dx%d at %.1f Hz over %s, pose from %s" % (
+        config.width_px, config.height_px, config.rate_hz, grid_map.name, rospy.resolve_name(pose_source)))
     rospy.spin()
 
 

@@ -8,7 +8,8 @@ Subscribes
   ~vision/surface (uav4pe_msgs/SurfaceObservation) and ~vision/markers (uav4pe_msgs/MarkerDetectionArray), from
       the vision node (remap to /uav4pe_vision/surface and /uav4pe_vision/markers): the surface under the UAV
       (reported in ~state) and the target marker, which finds the target with ~target_detection vision. Applied
-      at the next tick.
+      at the next tick; with ~vision_rate_hz > 0 each tick first waits for the results of the camera frame due at
+      that tick (vision lock-step: the mission then equals the headless simulator's with vision in the loop).
 Publishes
   ~vehicle_command (uav4pe_msgs/VehicleCommand, default /uavasr/command): one per tick (setpoint, arm, mode).
   ~state (uav4pe_msgs/MissionState): every navigation tick (5 Hz of ROS time).
@@ -27,6 +28,9 @@ Parameters
   ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "").
   ~target_detection (str, "" = the navigation settings' value): "vision" (the camera finds the target; the
   simulation launch file's default, with the camera and vision nodes) or "position" (reaching the target cell).
+  ~vision_rate_hz (float, 0 = do not wait): the emulated camera's frame rate, for the vision lock-step;
+  ~vision_wait_s (2.0) and ~first_vision_wait_s (60.0): wall-clock bounds of one wait; after a timeout the node
+  warns and carries on without waiting for vision.
 The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, or at the
 maximum run time, after writing the event log and the result.
 """
@@ -34,6 +38,7 @@ import math
 import os
 import queue
 import sys
+import threading
 import time
 
 import rospy
@@ -115,8 +120,14 @@ class NavigationNode:
         rospy.Subscriber("~command", Action, self.on_action, queue_size=100)
         rospy.Subscriber("~vehicle_status", VehicleStatus, self.on_status, queue_size=1000)
         self.vision_seen = queue.Queue()
-        rospy.Subscriber("~vision/surface", SurfaceObservation, self.on_surface, queue_size=10)
-        rospy.Subscriber("~vision/markers", MarkerDetectionArray, self.on_markers, queue_size=10)
+        self.vision_cond = threading.Condition()
+        self.vision_stamps = {"surface": -math.inf, "markers": -math.inf}
+        self.vision_rate_hz = 0.0
+        self.vision_wait_s = 2.0
+        self.first_vision_wait_s = 60.0
+        self.vision_frames_applied = 0
+        rospy.Subscriber("~vision/surface", SurfaceObservation, self.on_surface, queue_size=10, tcp_nodelay=True)
+        rospy.Subscriber("~vision/markers", MarkerDetectionArray, self.on_markers, queue_size=10, tcp_nodelay=True)
 
     # --- callbacks: validate and queue, nothing else ------------------------------------------------------------
     def on_action(self, msg):
@@ -138,23 +149,72 @@ class NavigationNode:
             rospy.logwarn_throttle(5.0, "navigation: ignoring a SurfaceObservation with unknown type %d"
                                    % msg.surface_type)
             return
-        self.vision_seen.put((int(msg.surface_type), None, None))
+        stamp = msg.header.stamp.to_sec()
+        self.vision_seen.put((stamp, int(msg.surface_type), None, None))
+        self._vision_frame_done("surface", stamp)
 
     def on_markers(self, msg):
+        stamp = msg.header.stamp.to_sec()
         for marker in msg.markers:
             x, y = marker.position.x, marker.position.y
             if marker.is_target and marker.located and math.isfinite(x) and math.isfinite(y):
-                self.vision_seen.put((None, (marker.cell_row, marker.cell_col), (x, y)))
-                return
+                self.vision_seen.put((stamp, None, (marker.cell_row, marker.cell_col), (x, y)))
+                break
+        self._vision_frame_done("markers", stamp)
+
+    def _vision_frame_done(self, kind, stamp):
+        with self.vision_cond:
+            self.vision_stamps[kind] = max(self.vision_stamps[kind], stamp)
+            self.vision_cond.notify_all()
+
+    def configure_vision_lockstep(self, rate_hz, wait_s, first_wait_s):
+        """Wait at each tick for the vision results of the camera frame due then (rate_hz 0: never wait)."""
+        if not (rate_hz >= 0 and math.isfinite(rate_hz)) or not wait_s > 0 or not first_wait_s > 0:
+            raise ValueError("~vision_rate_hz must be >= 0 and the vision waits positive, got %r, %r, %r"
+                             % (rate_hz, wait_s, first_wait_s))
+        if self.setup.nav_config.target_detection == "vision":
+            self.vision_rate_hz = float(rate_hz)
+        self.vision_wait_s, self.first_vision_wait_s = float(wait_s), float(first_wait_s)
+
+    def _frame_time(self, now):
+        return math.floor(now * self.vision_rate_hz + 1e-6) / self.vision_rate_hz
+
+    def _wait_vision(self, now):
+        """Block (wall clock, bounded) until the surface and markers of the frame due at `now` have arrived."""
+        if self.vision_rate_hz <= 0:
+            return
+        frame_s = self._frame_time(now)
+        limit = self.first_vision_wait_s if self.vision_frames_applied == 0 else self.vision_wait_s
+        deadline = time.monotonic() + limit
+        with self.vision_cond:
+            while not rospy.is_shutdown():
+                if min(self.vision_stamps.values()) >= frame_s - 1e-6:
+                    return
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    break
+                self.vision_cond.wait(min(0.05, left))
+        if not rospy.is_shutdown():
+            rospy.logwarn("navigation: no vision result for the camera frame at %.2f s within %.1f s; carrying on "
+                          "without waiting for vision" % (frame_s, limit))
+            self.recorder.log.add(now, "vision_wait_timeout", frame_s=round(frame_s, 3))
+            self.vision_rate_hz = 0.0
 
     def _apply_vision(self, now):
-        """Hand what the vision node saw since the last tick to the executor."""
+        """Hand what the vision node saw since the last tick to the executor (in lock-step: only results of the
+        frame due now, older repeats are dropped)."""
+        oldest = self._frame_time(now) - 1e-6 if self.vision_rate_hz > 0 else -math.inf
+        applied = False
         while True:
             try:
-                surface, cell, position = self.vision_seen.get_nowait()
+                stamp, surface, cell, position = self.vision_seen.get_nowait()
             except queue.Empty:
-                return
-            self.executor.observe_vision(now, surface, cell, position)
+                break
+            if stamp >= oldest:
+                self.executor.observe_vision(now, surface, cell, position)
+                applied = True
+        if applied:
+            self.vision_frames_applied += 1
 
     # --- the mission loop (main thread) -------------------------------------------------------------------------
     def _due(self, now):
@@ -222,6 +282,7 @@ class NavigationNode:
                           % (now - self.watchdog.last_command_s, "hover" if failsafe == 1 else "land"))
             self.recorder.log.add(now, "planner_failsafe", action=failsafe)
             self.executor.command(failsafe, now)
+        self._wait_vision(now)
         self._apply_vision(now)
         self.executor.update(now, state)
         self.vehicle.flush(status.header.stamp)
@@ -327,6 +388,14 @@ def main(argv=None):
                           float(rospy.get_param("~first_planner_wait_s", 60.0)),
                           float(rospy.get_param("~planner_timeout_periods", 3.0)),
                           float(rospy.get_param("~failsafe_hover_s", 5.0)), out, str(rospy.get_param("~run_name", "")))
+    try:
+        node.configure_vision_lockstep(float(rospy.get_param("~vision_rate_hz", 0.0)),
+                                       float(rospy.get_param("~vision_wait_s", 2.0)),
+                                       float(rospy.get_param("~first_vision_wait_s", 60.0)))
+    except ValueError as err:
+        rospy.logfatal("navigation: %s" % err)
+        sys.stderr.write("navigation: %s\n" % err)
+        return 1
     rospy.loginfo("navigation: %s, %s, up to %.0f s" % (setup.grid.name, setup.conf_name, setup.max_run_time_s))
     result = node.run()
     rospy.signal_shutdown("mission over")

@@ -33,9 +33,9 @@ class VisionInTheLoop:
 
     def process(self, now_s: float, x_m: float, y_m: float, z_m: float, yaw_rad: float = 0.0) -> Optional[VisionResult]:
         """The vision result of the frame due at `now_s`, or None when no frame is due yet."""
-        if now_s + 1e-9 < self._next_frame_s:
+        if now_s + 1e-6 < self._next_frame_s:
             return None
-        self._next_frame_s = (math.floor(now_s / self.period_s + 1e-9) + 1) * self.period_s
+        self._next_frame_s = (math.floor(now_s / self.period_s + 1e-6) + 1) * self.period_s
         start = time.perf_counter()
         pose = self.camera.pose(x_m, y_m, max(z_m, MIN_CAMERA_HEIGHT_M), yaw_rad)
         result = self.pipeline.process(self.camera.render(pose), pose)

@@ -8,6 +8,7 @@ describe where the UAV was seconds ago. `LatestSlot` keeps one frame: a new one 
 """
 import bisect
 import threading
+import time
 from collections import deque
 from typing import Any, Deque, Generic, Optional, Tuple, TypeVar
 
@@ -58,7 +59,7 @@ class PoseHistory:
     def __init__(self, capacity: int = 1000):
         self._stamps: Deque[float] = deque(maxlen=capacity)
         self._poses: Deque[Any] = deque(maxlen=capacity)
-        self._lock = threading.Lock()
+        self._lock = threading.Condition()
 
     def add(self, stamp_s: float, pose: Any) -> None:
         with self._lock:
@@ -67,6 +68,21 @@ class PoseHistory:
                 self._poses.clear()
             self._stamps.append(stamp_s)
             self._poses.append(pose)
+            self._lock.notify_all()
+
+    def wait_until_covered(self, stamp_s: float, timeout_s: float) -> bool:
+        """Wait (at most timeout_s of wall time) for a pose stamped at or after `stamp_s`; True if there is one.
+
+        A frame may overtake the pose it was taken at (different topics, different threads); a short wait lets the
+        pairing use that pose instead of an older one."""
+        deadline = time.monotonic() + timeout_s
+        with self._lock:
+            while not (self._stamps and self._stamps[-1] >= stamp_s - 1e-9):
+                left = deadline - time.monotonic()
+                if left <= 0.0:
+                    return False
+                self._lock.wait(left)
+            return True
 
     def nearest(self, stamp_s: float) -> Optional[Tuple[Any, float]]:
         """(pose, |pose stamp - stamp_s|) of the nearest stored pose, or None when empty."""

@@ -41,6 +41,7 @@ from uav4pe_vision.stream import LatestSlot, PoseHistory
 
 MAP_FRAME = "map"
 WARN_PERIOD_S = 5.0
+POSE_WAIT_S = 0.05  # wall seconds a frame waits for the pose of its own time (poses usually come first)
 
 
 def camera_from_info(msg: CameraInfo) -> PinholeCamera:
@@ -108,15 +109,23 @@ class VisionNode:
         self._annotated_pub = rospy.Publisher("~image/compressed", CompressedImage, queue_size=1)
         self._image_topic = rospy.resolve_name("image")
         image_type = CompressedImage if settings.transport == "compressed" else Image
-        self._image_sub = rospy.Subscriber("image", image_type, self._on_image, queue_size=1, buff_size=1 << 24)
-        self._pose_sub = rospy.Subscriber("pose", PoseStamped, self._on_pose, queue_size=50)
-        self._info_sub = (rospy.Subscriber("camera_info", CameraInfo, self._on_camera_info, queue_size=1)
+        self._image_sub = rospy.Subscriber("image", image_type, self._on_image, queue_size=1, buff_size=1 << 24, tcp_nodelay=True)
+        self._pose_sub = rospy.Subscriber("pose", PoseStamped, self._on_pose, queue_size=50, tcp_nodelay=True)
+        self._info_sub = (rospy.Subscriber("camera_info", CameraInfo, self._on_camera_info, queue_size=1, tcp_nodelay=True)
                           if settings.use_camera_info else None)
         self._worker = threading.Thread(target=self._run, name="vision_worker", daemon=True)
 
     def start(self):
         self._worker.start()
-        rospy.on_shutdown(self._frames.close)
+        rospy.on_shutdown(self._shutdown)
+
+    def _shutdown(self):
+        self._frames.close()
+        rospy.loginfo("vision: %s" % self.counts())
+
+    def counts(self) -> str:
+        return ("%d frames processed, %d replaced by newer ones before processing, %d dropped as stale"
+                % (self._processed, self._frames.replaced, self._frames.stale))
 
     # -- callbacks: only hand over, never process ------------------------------------------------------------
     def _on_image(self, msg):
@@ -145,8 +154,7 @@ class VisionNode:
             taken = self._frames.take(now, self._settings.max_frame_age_s, timeout_s=0.5)
             if taken is not None:
                 self._process(taken[0], taken[1])
-            rospy.loginfo_throttle(60.0, "vision: %d frames processed, %d replaced by newer ones, %d stale"
-                                   % (self._processed, self._frames.replaced, self._frames.stale))
+            rospy.loginfo_throttle(60.0, "vision: %s" % self.counts())
 
     def _decode(self, msg) -> np.ndarray:
         if isinstance(msg, CompressedImage):
@@ -166,6 +174,7 @@ class VisionNode:
                                    % (self._image_topic, image.shape[1], image.shape[0], pipeline.camera.width_px,
                                       pipeline.camera.height_px))
             return
+        self._poses.wait_until_covered(stamp_s, POSE_WAIT_S)
         nearest = self._poses.nearest(stamp_s)
         pose, pose_age = (None, -1.0)
         if nearest is not None and nearest[1] <= self._settings.max_pose_age_s:
