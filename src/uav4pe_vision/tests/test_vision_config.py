@@ -84,3 +84,13 @@ def test_pose_history_finds_the_nearest_stamp_and_survives_a_time_reset():
     assert history.nearest(0.0) == (5, pytest.approx(0.5))  # only the last 5 are kept
     history.add(0.05, "restarted")
     assert history.nearest(0.9) == ("restarted", pytest.approx(0.85))
+
+
+def test_pose_history_waits_for_the_pose_of_a_frame_that_overtook_it():
+    history = PoseHistory()
+    history.add(1.0, "old")
+    assert history.wait_until_covered(1.0, timeout_s=0.0)
+    assert not history.wait_until_covered(1.2, timeout_s=0.01)
+    threading.Timer(0.05, lambda: history.add(1.2, "new")).start()
+    assert history.wait_until_covered(1.2, timeout_s=5.0)
+    assert history.nearest(1.2) == ("new", 0.0)
