@@ -32,6 +32,7 @@
   <arg name="run_name" default="" doc="file name stem of the run's files; empty = CONF_MAP_seedSEED"/>
   <arg name="planner" default="true" doc="start the mission planner (false: actions come from elsewhere)"/>
   <arg name="end_with_mission" default="true" doc="end the launch when the mission ends"/>
+  <arg name="vision" default="true" doc="run the emulated camera and the vision node; the camera finds the target (target_detection vision)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -60,10 +61,21 @@
     <param name="planning_period_s" value="$(arg planning_period)"/>
     <param name="out" value="$(arg out)"/>
     <param name="run_name" value="$(arg run_name)"/>
+    <param name="target_detection" value="$(eval 'vision' if arg('vision') else 'position')"/>
     <remap from="~command" to="/uav4pe_mission_planner/command"/>
     <remap from="~vehicle_status" to="/mavlink/status"/>
     <remap from="~vehicle_command" to="/mavlink/command"/>
+    <remap from="~vision/surface" to="/uav4pe_vision/surface"/>
+    <remap from="~vision/markers" to="/uav4pe_vision/markers"/>
   </node>
+
+  <!-- the emulated downward camera over the map, from the bridge's vehicle status, and the vision node -->
+  <include if="$(arg vision)" file="$(find uav4pe_vision)/launch/simulated_camera.launch">
+    <arg name="map" value="$(arg map)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="vehicle_status" value="/mavlink/status"/>
+    <arg name="max_frame_age_s" value="0.5"/>
+  </include>
 
   <node if="$(arg planner)" pkg="uav4pe_mission_planner" type="mission_planner" name="uav4pe_mission_planner"
         output="log" required="true">

@@ -14,7 +14,7 @@
   <arg name="camera_topic" default="/oak_d_RGB/image_raw/compressed" doc="camera image topic for the vision node"/>
   <arg name="camera_transport" default="compressed" doc="raw | compressed"/>
   <arg name="camera_info_topic" default="/oak_d_RGB/camera_info"/>
-  <arg name="vision" default="true" doc="start the vision node on camera_topic"/>
+  <arg name="vision" default="true" doc="start the vision node on camera_topic; the camera finds the target (target_detection vision)"/>
   <arg name="map" default="map-16A" doc="map name or file"/>
   <arg name="conf" default="conf7.1" doc="planner configuration name or file"/>
   <arg name="seed" default="0"/>
@@ -63,9 +63,12 @@
     <param name="planning_period_s" value="$(arg planning_period)"/>
     <param name="out" value="$(arg out)"/>
     <param name="run_name" value="$(arg run_name)"/>
+    <param name="target_detection" value="$(eval 'vision' if arg('vision') else 'position')"/>
     <remap from="~command" to="/uav4pe_mission_planner/command"/>
     <remap from="~vehicle_status" to="/mavlink/status"/>
     <remap from="~vehicle_command" to="/mavlink/command"/>
+    <remap from="~vision/surface" to="/uav4pe_vision/surface"/>
+    <remap from="~vision/markers" to="/uav4pe_vision/markers"/>
   </node>
 
   <node if="$(arg planner)" pkg="uav4pe_mission_planner" type="mission_planner" name="uav4pe_mission_planner"
