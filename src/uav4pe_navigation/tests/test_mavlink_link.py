@@ -228,3 +228,48 @@ def test_total_link_loss_autopilot_holds_then_lands_and_the_link_sees_it():
         wait_until(lambda: not emulator.state().armed, 20.0, "failsafe landing and disarm")
         emulator.mute_tx = emulator.mute_rx = False
         assert link.wait_for(lambda t: not t.link_lost and not t.armed and not t.failsafe_active, 4.0)
+
+
+def test_acks_for_other_components_are_not_taken_as_ours():
+    """A scripted autopilot answers the first two COMMAND_LONGs with ACKs addressed to a ground station, then to
+    us: a command without retries times out; with one retry it succeeds on the retry (confirmation 1)."""
+    import socket
+    from pymavlink.dialects.v20 import common as mavlink2
+    from uav4pe_navigation.mavlink_link import CommandTimeoutError
+    link = MavlinkLink(LinkConfig(url="udpin://127.0.0.1:0"))
+    link_address = link.local_address
+    autopilot = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    autopilot.bind(("127.0.0.1", 0))
+    autopilot.settimeout(0.05)
+    mav = mavlink2.MAVLink(None, srcSystem=1, srcComponent=1)
+    stop = threading.Event()
+    answered = []
+
+    def serve():
+        parser = mavlink2.MAVLink(None)
+        while not stop.is_set():
+            autopilot.sendto(mav.heartbeat_encode(2, 12, 1, 0, 3, 3).pack(mav), link_address)
+            try:
+                data, _ = autopilot.recvfrom(65535)
+            except socket.timeout:
+                continue
+            for m in parser.parse_buffer(data) or []:
+                if m.get_type() == "COMMAND_LONG":
+                    component = 190 if len(answered) < 2 else 191
+                    answered.append((component, m.confirmation))
+                    autopilot.sendto(mav.command_ack_encode(m.command, 0, 0, 0, 1, component).pack(mav),
+                                     link_address)
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    try:
+        link.connect(timeout_s=3.0)
+        with pytest.raises(CommandTimeoutError, match="no COMMAND_ACK"):
+            link.command_long(400, (1.0,), timeout_s=0.3, retries=0)
+        # the retry (confirmation 1) of the next command is answered to us
+        assert link.command_long(400, (1.0,), timeout_s=0.3, retries=1) == 0
+        assert answered == [(190, 0), (190, 0), (191, 1)]
+    finally:
+        stop.set()
+        thread.join()
+        link.close()
+        autopilot.close()

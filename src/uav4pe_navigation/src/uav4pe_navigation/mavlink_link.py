@@ -220,8 +220,7 @@ class MavlinkLink:
         """Open the transport and start the I/O thread (heartbeats start at once)."""
         if self._thread is not None:
             return
-        if self._transport is None:
-            self._transport = open_transport(self.config.url)
+        self._ensure_transport()
         self._codec = MavlinkCodec(self._transport, self.config.system_id, self.config.component_id)
         self._stop.clear()
         self._thread = threading.Thread(target=self._run, name="mavlink-link", daemon=True)
@@ -254,9 +253,13 @@ class MavlinkLink:
     @property
     def local_address(self):
         """The bound UDP/TCP address (for tests that bind port 0)."""
-        if self._transport is None:
-            self._transport = open_transport(self.config.url)
+        self._ensure_transport()
         return getattr(self._transport, "local_address", None)
+
+    def _ensure_transport(self) -> None:
+        with self._lock:
+            if self._transport is None:
+                self._transport = open_transport(self.config.url)
 
     # ---------------------------------------------------------------- telemetry
     def telemetry(self) -> Telemetry:
@@ -582,6 +585,9 @@ class MavlinkLink:
             elif kind == "ESTIMATOR_STATUS":
                 self._telemetry = replace(t, estimator_flags=message.flags)
             elif kind == "COMMAND_ACK":
+                target = (getattr(message, "target_system", 0), getattr(message, "target_component", 0))
+                if target[0] not in (0, self.config.system_id) or target[1] not in (0, self.config.component_id):
+                    return  # an answer to another component (e.g. a ground station on the same link)
                 self._acks[message.command] = (message.result, now)
                 self._ack_cond.notify_all()
             elif kind == "STATUSTEXT":
