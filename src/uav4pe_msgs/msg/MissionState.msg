@@ -1,5 +1,5 @@
-# The navigation's view of the mission, published by the navigation node (uav4pe_navigation) at 1 Hz and on
-# every flight-state change. The planner takes `flight_state` as its observation.
+# The navigation's view of the mission, published by the navigation node (uav4pe_navigation) after every
+# navigation tick (5 Hz of ROS time by default). The planner takes `flight_state` as its observation.
 
 # Flight states (the POMDP's states; the original's status codes 0..4)
 uint8 LANDED=0        # on the ground, disarmed or idle
