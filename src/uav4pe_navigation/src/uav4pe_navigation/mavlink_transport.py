@@ -366,8 +366,8 @@ class MavlinkCodec:
     def decode(self, data: bytes) -> List:
         """All valid messages in `data` (frames may span calls).
 
-        After a frame with a bad checksum the parser restarts one byte after that frame's start marker, so a
-        stray 0xFD in garbage cannot swallow the good frames behind it."""
+        After a frame with a bad checksum (or an id outside the common dialect) the parser restarts one byte
+        after that frame's start marker, so a stray 0xFD in garbage cannot swallow the good frames behind it."""
         good = []
         mav = self.mav
         chunk = data
@@ -383,9 +383,12 @@ class MavlinkCodec:
             chunk = b""
             if message is None:
                 break
-            if message.get_type() == "BAD_DATA":
+            kind = message.get_type()
+            if kind == "BAD_DATA" or kind.startswith("UNKNOWN_"):
+                # unknown message ids have no checksum seed, so pymavlink cannot reject them: a stray 0xFD in
+                # garbage would decode as one and swallow the start of the next good frame; resync instead
                 self.bad_frames += 1
-                rejected = bytes(message.data)
+                rejected = bytes(message.get_msgbuf())
                 if len(rejected) > 1:
                     mav.buf = bytearray(rejected[1:]) + mav.buf[mav.buf_index:]
                     mav.buf_index = 0
