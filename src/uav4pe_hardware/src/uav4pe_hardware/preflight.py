@@ -32,12 +32,14 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Callable, Deque, List, Optional, Tuple
 
 from uav4pe_hardware.manifest import ManifestError, PreflightThresholds, load_manifest
-from uav4pe_navigation.mavlink_link import HeartbeatTimeoutError, LinkConfig, MavlinkLink, Telemetry
+from uav4pe_navigation.mavlink_link import HeartbeatTimeoutError, LinkConfig, LinkError, MavlinkLink, Telemetry
 
 ESTIMATOR_REQUIRED = 1 | 2 | 4 | 8 | 32   # ATTITUDE, VELOCITY_HORIZ, VELOCITY_VERT, POS_HORIZ_REL, POS_VERT_ABS
 ESTIMATOR_ERRORS = 1024 | 2048            # GPS_GLITCH, ACCEL_ERROR
 CORE_SENSORS = 1 | 2 | 8                  # 3D gyro, 3D accel, absolute pressure
 BAD_MODES = ("AUTO.LAND", "AUTO.RTL", "AUTO.TAKEOFF")
+MAV_CMD_SET_MESSAGE_INTERVAL = 511
+MAVLINK_MSG_ID_ESTIMATOR_STATUS = 230
 
 
 class MocapMonitor:
@@ -163,6 +165,11 @@ def run_preflight(link: MavlinkLink, mocap: Optional[MocapMonitor], config: Pref
             link.connect(config.heartbeat_timeout_s)
         except HeartbeatTimeoutError as exc:
             return PreflightReport([Check("heartbeat", False, str(exc))])
+    # ESTIMATOR_STATUS is not in every PX4 release's onboard stream set: ask for it (best effort)
+    try:
+        link.command_long(MAV_CMD_SET_MESSAGE_INTERVAL, (MAVLINK_MSG_ID_ESTIMATOR_STATUS, 1e6), retries=1)
+    except LinkError as exc:
+        progress("could not request ESTIMATOR_STATUS at 1 Hz: %s" % exc)
     losses_before = link.stats.link_losses
     progress("sampling the link for %.1f s" % config.thresholds.sample_s)
     deadline = clock() + config.thresholds.sample_s
