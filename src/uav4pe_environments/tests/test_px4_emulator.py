@@ -229,3 +229,44 @@ def test_second_link_serves_a_ground_station_alongside_the_companion():
         emulator.stop()
         companion.close()
         gcs.close()
+
+
+def _hover(emulator, clock, companion, seconds=3.0):
+    _run(emulator, clock, companion, 1.2)
+    emulator.handle(companion.command(mavlink2.MAV_CMD_DO_SET_MODE, 1, 6), clock.t)
+    emulator.handle(companion.command(mavlink2.MAV_CMD_COMPONENT_ARM_DISARM, 1), clock.t)
+    _run(emulator, clock, companion, seconds)
+
+
+def test_wind_gusts_push_the_vehicle_reproducibly():
+    def trajectory(seed, gust):
+        clock = FakeClock()
+        emulator = Px4Emulator(EmulatorConfig(url="udpin://127.0.0.1:0", wind_gust_std_mps=gust, seed=seed),
+                               clock=clock)
+        companion = Companion()
+        _hover(emulator, clock, companion, 6.0)
+        xs = []
+        for _ in range(60):
+            _run(emulator, clock, companion, 0.1)
+            xs.append(emulator.state().position_enu_m[:2])
+        return xs
+    calm = trajectory(1, 0.0)
+    gusty = trajectory(1, 0.5)
+    assert max(abs(x) + abs(y) for x, y in calm) < 1e-6
+    assert max(abs(x) + abs(y) for x, y in gusty) > 0.01
+    assert trajectory(1, 0.5) == gusty and trajectory(2, 0.5) != gusty
+
+
+def test_critical_battery_lands_when_com_low_bat_act_says_so(rig):
+    clock = FakeClock()
+    emulator = Px4Emulator(EmulatorConfig(url="udpin://127.0.0.1:0", battery_model="persistent", initial_battery=0.2,
+                                          params={"COM_LOW_BAT_ACT": 2, "SIM_BAT_DRAIN": 60.0}), clock=clock)
+    companion = Companion()
+    _hover(emulator, clock, companion, 3.0)
+    assert emulator.state().in_air and emulator.mode == "OFFBOARD"
+    assert emulator.battery == pytest.approx(0.15, abs=0.005)     # 3 s armed of SIM_BAT_DRAIN 60 s
+    _run(emulator, clock, companion, 1.0)
+    assert "Low battery level! Return advised" in _texts(emulator) and emulator.mode == "OFFBOARD"
+    _run(emulator, clock, companion, 7.0)                             # below BAT_CRIT_THR 0.07
+    assert "Critical battery level! Land now" in _texts(emulator)
+    assert emulator.mode == "AUTO.LAND" and emulator.state().failsafe == "battery"
