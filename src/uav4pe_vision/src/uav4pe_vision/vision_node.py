@@ -109,9 +109,11 @@ class VisionNode:
         self._annotated_pub = rospy.Publisher("~image/compressed", CompressedImage, queue_size=1)
         self._image_topic = rospy.resolve_name("image")
         image_type = CompressedImage if settings.transport == "compressed" else Image
-        self._image_sub = rospy.Subscriber("image", image_type, self._on_image, queue_size=1, buff_size=1 << 24, tcp_nodelay=True)
+        self._image_sub = rospy.Subscriber("image", image_type, self._on_image, queue_size=1, buff_size=1 << 24,
+                                           tcp_nodelay=True)
         self._pose_sub = rospy.Subscriber("pose", PoseStamped, self._on_pose, queue_size=50, tcp_nodelay=True)
-        self._info_sub = (rospy.Subscriber("camera_info", CameraInfo, self._on_camera_info, queue_size=1, tcp_nodelay=True)
+        self._info_sub = (rospy.Subscriber("camera_info", CameraInfo, self._on_camera_info, queue_size=1,
+                                           tcp_nodelay=True)
                           if settings.use_camera_info else None)
         self._worker = threading.Thread(target=self._run, name="vision_worker", daemon=True)
 
