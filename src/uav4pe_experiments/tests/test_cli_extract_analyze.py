@@ -4,7 +4,7 @@ import sys
 
 import pytest
 
-from uav4pe_experiments import cli, extract
+from uav4pe_experiments import cli, extract, paths
 
 LOG_A = 'received: Hover in place\nTake-off complete!\nreceived: Explore\nExplored: 50.0 %\n'
 LOG_B = 'received: Explore\nExplored: 100.0 %\nExploration Completed.\nreceived: Land\n'
@@ -76,11 +76,13 @@ def test_an_empty_folder_is_not_a_data_folder(tmp_path, capsys):
     assert 'not a campaign data folder' in capsys.readouterr().err
 
 
-def test_module_entry_point_runs():
-    done = subprocess.run([sys.executable, '-m', 'uav4pe_experiments.cli', '--help'], capture_output=True,
-                          text=True, timeout=60)
-    assert done.returncode == 0
-    for command in ('extract', 'analyze', 'compare'):
+@pytest.mark.parametrize('entry', ['module', 'shim'])
+def test_entry_points_run(entry):
+    command = ([sys.executable, '-m', 'uav4pe_experiments.cli'] if entry == 'module'
+               else [str(paths.workspace_root() / 'bin' / 'uav4pe-experiments')])
+    done = subprocess.run(command + ['--help'], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    for command in ('run', 'extract', 'analyze', 'compare', 'search'):
         assert command in done.stdout
 
 
