@@ -35,35 +35,40 @@ def _drain(proc, sink):
         sink.append(line.decode("utf-8", "replace"))
 
 
-def test_emulation_mission_writes_the_simulation_log_and_result(tmp_path):
-    """A campaign-style emulation run (its own master, emulation.launch, the bundled emulator): the same event log
-    and result record as the headless simulation mode."""
+def test_full_emulation_mission_explores_everything_and_lands_safe(tmp_path):
+    """A whole conf0 mission on map-16AD as a campaign run (its own master, emulation.launch, the bundled PX4
+    emulator at speed 6): 100 % explored, target found, landed on a safe cell, and the same event log and result
+    record as the headless simulation mode."""
     from uav4pe_environments.emulation_runner import SEED_MODULUS, run_emulation
-    from uav4pe_environments.maps import load_map
+    from uav4pe_environments.maps import SAFE, load_map
     from uav4pe_experiments.campaign import RunSpec
     from uav4pe_experiments.simulator import run_mission
     from uav4pe_mission_planner.config import load_config
     conf_file = next(p for p in (pathlib.Path(__file__).resolve().parents[2] / "uav4pe_mission_planner" / "config")
-                     .iterdir() if p.stem == "conf7.1")
-    seed = SEED_MODULUS + 1                     # reduced to 1 for the 32-bit ROS parameters
-    spec = RunSpec(mode="emulation", experiment_type="emulation", conf="conf7.1", config_text=conf_file.read_text(),
-                   config_suffix=conf_file.suffix, map_name="map-16A", run_index=0, seed=seed, max_run_time_s=45.0,
-                   exp_dir="emulation/conf7.1/Exp-test")
-    result, log_path = run_emulation(spec, load_config(conf_file), load_map("map-16A"), tmp_path / "run", speed=3.0)
-    assert result["type"] == "emulation" and result["seed"] == 1
-    assert result["endReason"] == "max_run_time" and result["maxRunTime_s"] == 45.0
-    assert result["takeoffsCount"] >= 1 and result["flightTime_s"] > 10.0
-    assert result["unsafeEvents"] == 0 and len(result["actionSequence"]) >= 4
+                     .iterdir() if p.stem == "conf0")
+    spec = RunSpec(mode="emulation", experiment_type="emulation", conf="conf0", config_text=conf_file.read_text(),
+                   config_suffix=conf_file.suffix, map_name="map-16AD", run_index=0,
+                   seed=SEED_MODULUS + 3,       # reduced to 3 for the 32-bit ROS parameters
+                   max_run_time_s=720.0, exp_dir="emulation/conf0/Exp-test")
+    grid = load_map("map-16AD")
+    result, log_path = run_emulation(spec, load_config(conf_file), grid, tmp_path / "run", speed=6.0)
+    assert result["type"] == "emulation" and result["seed"] == 3
+    assert result["endReason"] == "explored_and_landed", result
+    assert (result["exploredArea"], result["targetFound"], result["unsafeEvents"]) == (100.0, 1, 0)
+    assert result["takeoffsCount"] >= 1
     events = [json.loads(line) for line in log_path.read_text().splitlines()]
-    kinds = {e["event"] for e in events}
-    assert {"run_start", "decision", "takeoff_started", "takeoff_complete"} <= kinds
+    touchdowns = [e for e in events if e["event"] == "touchdown"]
+    assert touchdowns and touchdowns[-1]["code"] == SAFE
     assert "autopilot 1/1" in (tmp_path / "run" / "emulation.log").read_text()
-    run_mission(conf="conf7.1", map_name="map-16A", seed=1, out_dir=str(tmp_path / "sim"), max_run_time_s=45.0)
+    run_mission(conf="conf0", map_name="map-16AD", seed=3, out_dir=str(tmp_path / "sim"))
     sim_result = json.loads(next((tmp_path / "sim").glob("*.result.json")).read_text())
     assert set(sim_result) == set(result)
+    assert (sim_result["exploredArea"], sim_result["targetFound"]) == (100.0, 1)
     sim_kinds = {json.loads(line)["event"] for line in next((tmp_path / "sim").glob("*.events.jsonl"))
                  .read_text().splitlines()}
-    assert {"run_start", "decision", "takeoff_started", "takeoff_complete"} <= sim_kinds
+    shared = {"run_start", "decision", "command", "takeoff_complete", "cell_reached", "target_found",
+              "exploration_completed", "landed"}
+    assert shared <= sim_kinds and shared <= {e["event"] for e in events}
 
 
 class MocapPublisher:
