@@ -6,13 +6,18 @@ where it matters (same target time and place, same explored cells, same actions)
 import json
 import math
 import os
+import sys
 import threading
-import time
 import unittest
 
+import rospkg
 import rospy
 import rostest
-from uav4pe_msgs.msg import MarkerDetectionArray, MissionState, SurfaceObservation
+from uav4pe_msgs.msg import MarkerDetectionArray, SurfaceObservation
+
+# the simulation-mode test helpers of uav4pe_environments (result file, mission states)
+sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("uav4pe_environments"), "test"))
+from mission_watch import MissionWatch, remove_stale, wait_for_result  # noqa: E402
 
 TARGET_XY_M = (1.25, 1.25)  # cell [3, 3] of map-16A
 HALF_CELL_M = 0.125
@@ -33,26 +38,15 @@ class Recorder:
             return list(self.messages)
 
 
-def wait_for_file(path, timeout_wall_s):
-    deadline = time.monotonic() + timeout_wall_s
-    while time.monotonic() < deadline and not rospy.is_shutdown():
-        if os.path.exists(path):
-            with open(path) as handle:
-                return json.load(handle)
-        time.sleep(0.1)
-    raise AssertionError("no result file %s after %.0f s" % (path, timeout_wall_s))
-
-
 class TestVisionMission(unittest.TestCase):
     def test_camera_finds_the_target(self):
         out = rospy.get_param("~out")
         path = os.path.join(out, "conf0_map-16A_seed0.result.json")
-        if os.path.exists(path):
-            os.remove(path)
-        states = Recorder("/uav4pe_navigation/state", MissionState)
+        remove_stale(path)
+        watch = MissionWatch()
         surfaces = Recorder("/uav4pe_vision/surface", SurfaceObservation)
         markers = Recorder("/uav4pe_vision/markers", MarkerDetectionArray)
-        result = wait_for_file(path, timeout_wall_s=200)
+        result = wait_for_result(path, timeout_wall_s=200)
         self.assertEqual(result["targetFound"], 1)
         self.assertEqual(result["navigationSettings"], "navigation+vision")
         self.assertEqual(result["endReason"], "explored_and_landed")
@@ -67,7 +61,8 @@ class TestVisionMission(unittest.TestCase):
         reached = [e["t"] for e in events if e["event"] == "cell_reached" and e["cell"] == [3, 3]]
         self.assertTrue(not reached or found[0]["t"] <= reached[0], "the camera should see the marker first")
 
-        all_states = states.all()
+        with watch.lock:
+            all_states = list(watch.states)
         last = all_states[-1]
         self.assertTrue(last.target_found)
         self.assertLess(math.hypot(last.target_position.x - x, last.target_position.y - y), 1e-3)
