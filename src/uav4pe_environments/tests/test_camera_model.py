@@ -81,3 +81,13 @@ def test_invalid_intrinsics_are_rejected():
         PinholeCamera.from_horizontal_fov(256, 192, 3.5)
     with pytest.raises(ValueError, match="image size"):
         PinholeCamera(0, 192, 1.0, 1.0, 0.0, 0.0)
+
+
+def test_a_camera_mounted_a_quarter_turn_left_has_the_body_left_at_the_image_top():
+    pose = CameraPose(0.0, 0.0, 1.0, camera_yaw_body_rad=math.pi / 2)  # body forward = +x, left = +y
+    u, v = project(CAMERA, pose, (0.0, 0.2))
+    assert u == pytest.approx(127.5) and v == pytest.approx(95.5 - CAMERA.fy_px * 0.2)
+    u, v = project(CAMERA, pose, (0.2, 0.0))  # forward is now on the image's right
+    assert u == pytest.approx(127.5 + CAMERA.fx_px * 0.2) and v == pytest.approx(95.5)
+    ground = pixels_to_ground(CAMERA, pose, [(10.0, 20.0)])[0]
+    assert project(CAMERA, pose, ground) == pytest.approx([10.0, 20.0])

@@ -12,6 +12,7 @@ width_px: 256               # camera model until camera_info arrives
 height_px: 192
 hfov_rad: 1.166746
 camera_offset_body_m: [0.0, 0.0, 0.0]
+camera_yaw_body_rad: 0.0     # camera rotated about the body's vertical axis (0: image top = forward)
 ground_z_m: 0.0
 cell_size_m: 0.25
 start_cell: [8, 8]

@@ -133,3 +133,17 @@ def test_grey_images_and_bad_inputs():
 def test_scenario_validation():
     with pytest.raises(ValueError, match="placement"):
         Scenario("x", 1.0, placement="sideways")
+
+
+def test_a_rotated_camera_mount_still_places_the_marker(grid_map):
+    config = CameraConfig(camera_yaw_body_rad=math.radians(90))
+    rotated = DownwardCamera.from_grid_map(grid_map, config, np.random.default_rng(2))
+    x, y = cell_to_world(3, 3)
+    pose = rotated.pose(x + 0.1, y, 1.2, yaw_rad=0.3)
+    fix = VisionPipeline(rotated.camera).process(rotated.render(pose), pose).target
+    assert fix is not None and (fix.cell_row, fix.cell_col) == (3, 3)
+    assert math.hypot(fix.x_m - x, fix.y_m - y) < 0.02
+    # the same image read with the wrong mount (no rotation) puts the marker elsewhere
+    wrong = CameraPose(pose.x_m, pose.y_m, pose.z_m, pose.yaw_rad)
+    misplaced = VisionPipeline(rotated.camera).process(rotated.render(pose), wrong).target
+    assert misplaced is None or math.hypot(misplaced.x_m - x, misplaced.y_m - y) > 0.05

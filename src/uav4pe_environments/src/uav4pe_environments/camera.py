@@ -47,7 +47,8 @@ class CameraConfig:
     noise in 8-bit units (0 disables it); texture_px_per_m: resolution of the finest ground texture level;
     marker_length_m: side of the marker's black square; marker_board_m: side of the white board it is printed on;
     marker_id / aruco_dictionary: the ArUco marker drawn on the target cell (OpenCV predefined dictionary name);
-    camera_offset_body_m: camera position in the body frame (FLU), metres.
+    camera_offset_body_m: camera position in the body frame (FLU), metres; camera_yaw_body_rad: camera rotation
+    about the body's vertical axis (0: image top forward, see uav4pe_environments.camera_model.CameraPose).
     """
 
     width_px: int = 256
@@ -61,6 +62,7 @@ class CameraConfig:
     marker_id: int = 0
     aruco_dictionary: str = "DICT_5X5_250"
     camera_offset_body_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    camera_yaw_body_rad: float = 0.0
 
     def __post_init__(self):
         checks = [
@@ -152,7 +154,8 @@ class DownwardCamera:
     def pose(self, x_m: float, y_m: float, z_m: float, yaw_rad: float = 0.0, roll_rad: float = 0.0,
              pitch_rad: float = 0.0) -> CameraPose:
         """A CameraPose of the body at this position and attitude, with this camera's mounting offset."""
-        return CameraPose(x_m, y_m, z_m, yaw_rad, roll_rad, pitch_rad, self.config.camera_offset_body_m)
+        return CameraPose(x_m, y_m, z_m, yaw_rad, roll_rad, pitch_rad, self.config.camera_offset_body_m,
+                          self.config.camera_yaw_body_rad)
 
     def render(self, pose: CameraPose, noise: bool = True) -> np.ndarray:
         """The rgb8 frame seen from `pose` (ground at z = 0). ValueError if the camera is not above the ground."""

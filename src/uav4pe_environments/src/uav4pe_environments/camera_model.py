@@ -81,7 +81,9 @@ class PinholeCamera:
 @dataclass(frozen=True)
 class CameraPose:
     """Pose of the UAV body in the world (ENU position in metres, Z-Y-X Euler angles in radians), plus the
-    camera's offset from the body origin in body axes (the original camera sits 0.0425 m below the frame)."""
+    camera's mounting: its offset from the body origin in body axes (the original camera sits 0.0425 m below the
+    frame) and its rotation about the body's vertical axis (0: image top towards the body's forward direction;
+    +pi/2: image top towards the body's left)."""
 
     x_m: float
     y_m: float
@@ -90,6 +92,7 @@ class CameraPose:
     roll_rad: float = 0.0
     pitch_rad: float = 0.0
     camera_offset_body_m: Tuple[float, float, float] = field(default=(0.0, 0.0, 0.0))
+    camera_yaw_body_rad: float = 0.0
 
     def rotation_world_body(self) -> np.ndarray:
         cr, sr = math.cos(self.roll_rad), math.sin(self.roll_rad)
@@ -104,7 +107,11 @@ class CameraPose:
         """(R_world_camera, camera centre in the world)."""
         r_wb = self.rotation_world_body()
         centre = np.array([self.x_m, self.y_m, self.z_m]) + r_wb @ np.asarray(self.camera_offset_body_m, float)
-        return r_wb @ R_BODY_CAMERA, centre
+        r_bc = R_BODY_CAMERA
+        if self.camera_yaw_body_rad != 0.0:
+            c, s = math.cos(self.camera_yaw_body_rad), math.sin(self.camera_yaw_body_rad)
+            r_bc = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ R_BODY_CAMERA
+        return r_wb @ r_bc, centre
 
 
 def ground_to_image_homography(camera: PinholeCamera, pose: CameraPose, ground_z_m: float = 0.0) -> np.ndarray:

@@ -16,7 +16,8 @@ Publishes
       republishes that frame unchanged, for subscribers that came late.
 Parameters
   ~map (str, "map-16A"): map name or .map file. ~rate_hz (25), ~width_px (256), ~height_px (192),
-  ~hfov_rad (1.166746), ~noise_std (7.65, 8-bit units), ~marker_id (0), ~camera_offset_body_m ([0, 0, 0]):
+  ~hfov_rad (1.166746), ~noise_std (7.65, 8-bit units), ~marker_id (0), ~camera_offset_body_m ([0, 0, 0]),
+  ~camera_yaw_body_rad (0.0):
   uav4pe_environments.camera.CameraConfig. ~seed (int, 0): textures and pixel noise. ~frame_id (str,
   "camera_optical"): frame of the images. ~min_height_m (0.05): a landed UAV's camera is rendered from this height.
   ~pose_source (str, "pose"): "pose" or "vehicle_status", see above.
@@ -37,7 +38,7 @@ from uav4pe_environments.maps import MapError, load_map
 from uav4pe_navigation.frames import quaternion_to_euler
 
 _CONFIG_PARAMS = {"width_px": int, "height_px": int, "hfov_rad": float, "rate_hz": float, "noise_std": float,
-                  "marker_id": int}
+                  "marker_id": int, "camera_yaw_body_rad": float}
 
 
 def camera_config_from_params(get_param) -> CameraConfig:

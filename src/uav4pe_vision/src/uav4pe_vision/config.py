@@ -11,6 +11,7 @@ Keys (all optional; the defaults are the emulator's camera and the calibrated th
     use_camera_info: true              take the camera model from the `camera_info` topic once it arrives
     width_px: 256, height_px: 192, hfov_rad: 1.166746   the camera model until (or without) camera_info
     camera_offset_body_m: [0, 0, 0]    camera position in the body frame (FLU)
+    camera_yaw_body_rad: 0.0           camera rotation about the body's vertical axis (0: image top = forward)
     ground_z_m: 0.0, cell_size_m: 0.25, start_cell: [8, 8]   the ground plane and the map grid of the fixes
     surface: {roi_fraction, dangerous_min_fraction, safe_min_fraction,
               red: [hue_low, hue_high, saturation_min, value_min], green: [...]}
@@ -41,6 +42,7 @@ class NodeSettings:
     height_px: int = 192
     hfov_rad: float = 1.166746
     camera_offset_body_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    camera_yaw_body_rad: float = 0.0
 
     def camera(self) -> PinholeCamera:
         return PinholeCamera.from_horizontal_fov(self.width_px, self.height_px, self.hfov_rad)

@@ -13,8 +13,8 @@ Publishes
       ~annotated_rate_hz and only while someone subscribes.
 Parameters
   The keys of uav4pe_vision.config (transport, max_frame_age_s, max_pose_age_s, annotated_rate_hz, jpeg_quality,
-  use_camera_info, width_px, height_px, hfov_rad, camera_offset_body_m, ground_z_m, cell_size_m, start_cell,
-  surface/..., markers/...), usually loaded from config/vision.yaml. Unknown keys or bad values stop the node
+  use_camera_info, width_px, height_px, hfov_rad, camera_offset_body_m, camera_yaw_body_rad, ground_z_m,
+  cell_size_m, start_cell, surface/..., markers/...), usually loaded from config/vision.yaml. Unknown keys or bad values stop the node
   with a one-line error.
 
 Frames are processed by one worker thread: the image callback only leaves the message in a one-place slot, so a
@@ -61,10 +61,10 @@ def camera_from_info(msg: CameraInfo) -> PinholeCamera:
                          distortion if any(distortion) else (0.0,) * 5)
 
 
-def camera_pose_from_msg(msg: PoseStamped, camera_offset_body_m) -> CameraPose:
+def camera_pose_from_msg(msg: PoseStamped, camera_offset_body_m, camera_yaw_body_rad: float = 0.0) -> CameraPose:
     p, q = msg.pose.position, msg.pose.orientation
     roll, pitch, yaw = quaternion_to_euler(q.w, q.x, q.y, q.z)
-    return CameraPose(p.x, p.y, p.z, yaw, roll, pitch, tuple(camera_offset_body_m))
+    return CameraPose(p.x, p.y, p.z, yaw, roll, pitch, tuple(camera_offset_body_m), camera_yaw_body_rad)
 
 
 def surface_message(result: VisionResult, header, roi_fraction: float) -> SurfaceObservation:
@@ -135,7 +135,9 @@ class VisionNode:
         self._frames.put(stamp if stamp > 0.0 else rospy.get_rostime().to_sec(), msg)
 
     def _on_pose(self, msg):
-        self._poses.add(msg.header.stamp.to_sec(), camera_pose_from_msg(msg, self._settings.camera_offset_body_m))
+        settings = self._settings
+        self._poses.add(msg.header.stamp.to_sec(),
+                        camera_pose_from_msg(msg, settings.camera_offset_body_m, settings.camera_yaw_body_rad))
 
     def _on_camera_info(self, msg):
         try:
