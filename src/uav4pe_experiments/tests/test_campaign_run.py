@@ -38,7 +38,7 @@ def _results(root):
 def test_seeds_depend_only_on_base_conf_map_run():
     seed = campaign.derive_seed(0, 'conf7.1', 'map-16A', 3)
     assert seed == campaign.derive_seed(0, 'conf7.1', 'map-16A', 3)
-    assert 0 <= seed < 2 ** 63
+    assert 0 <= seed < 2 ** 31
     others = {campaign.derive_seed(*key) for key in [(1, 'conf7.1', 'map-16A', 3), (0, 'conf8', 'map-16A', 3),
                                                      (0, 'conf7.1', 'map-16B', 3), (0, 'conf7.1', 'map-16A', 4)]}
     assert seed not in others and len(others) == 4
@@ -99,10 +99,9 @@ def test_worker_count_does_not_change_results(tmp_path):
 
 
 def test_modes_are_a_dispatch_table(tmp_path):
-    with pytest.raises(CampaignError, match='mode ros-sim .* is not available yet'):
-        _plan(tmp_path, mode='ros-sim')
-    with pytest.raises(CampaignError, match='mode emulation .* is not available yet'):
-        _plan(tmp_path, mode='emulation')
+    assert set(campaign.MODES) >= {'sim', 'ros-sim', 'emulation'}
+    for name in ('sim', 'ros-sim', 'emulation'):
+        assert callable(campaign.mode_spec(name).resolve())
     with pytest.raises(CampaignError, match="unknown mode 'gazebo': expected one of sim, ros-sim, emulation"):
         _plan(tmp_path, mode='gazebo')
     campaign.register_mode(campaign.ModeSpec('broken-test', 'simulation', 'uav4pe_experiments.nothere:run'))
@@ -132,8 +131,8 @@ def test_a_bad_manifest_is_named(tmp_path, capsys):
     bad.write_text('{"format": "something else"}')
     assert cli.main(['run', '--resume', str(bad)]) == cli.EXIT_BAD_INPUT
     assert 'campaign-22-01-01T00-00-00.json: not a campaign manifest' in capsys.readouterr().err
-    assert cli.main(['run', '--conf', 'conf7.1', '--mode', 'ros-sim', '--out', str(tmp_path / 'x')]) == 2
-    assert 'mode ros-sim' in capsys.readouterr().err
+    assert cli.main(['run', '--conf', 'conf7.1', '--mode', 'gazebo', '--out', str(tmp_path / 'x')]) == 2
+    assert "unknown mode 'gazebo'" in capsys.readouterr().err
 
 
 def _wait_for(condition, timeout_s, what):
@@ -252,3 +251,21 @@ def test_runs_stream_through_a_bounded_window(tmp_path):
     assert backend.most_in_flight == backend.window
     assert (progress.present, progress.successes) == (20, 10)
     assert seen[-1] == (20, 10) and [p for p, _ in seen] == sorted(p for p, _ in seen)
+
+
+def test_ros_sim_mode_runs_the_same_missions_as_sim(tmp_path):
+    """A small campaign through roslaunch (ros-sim) gives the headless simulator's Table 3 results, run for run."""
+    plans = {}
+    for mode in ('sim', 'ros-sim'):
+        plans[mode] = _plan(tmp_path / mode, confs=['conf7.1'], maps=['map-16AD'], runs=2, mode=mode)
+        campaign.run_campaign(plans[mode], campaign.LocalBackend(1))
+    rows = {}
+    for mode in plans:
+        paths = sorted((tmp_path / mode).rglob('*_result.json'))
+        assert len(paths) == 2
+        rows[mode] = [json.loads(p.read_text())['csv_row'] for p in paths]
+    for ros, headless in zip(rows['ros-sim'], rows['sim']):
+        for key in ('targetFound', 'exploredArea', 'takeoffsCount', 'actionsTotal', 'actionsCount',
+                    'actionSequence'):
+            assert ros[key] == headless[key], key
+    assert rows['sim'][0]['actionSequence'] != rows['sim'][1]['actionSequence'], "the two seeds should differ"

@@ -21,8 +21,9 @@ Guarantees:
   after its worker died) writes identical bytes to the same file.
 * **Flat memory**: runs are generated lazily and submitted through a bounded window; only counters are kept.
 
-Modes are a dispatch table (``MODES``): ``sim`` (headless mission simulator) is implemented here; the ROS
-simulation and emulation modes register their runners when they exist.
+Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``ros-sim`` (the ROS
+nodes with the uavasr-style emulator, ``uav4pe_environments.sim_runner``) and ``emulation`` (the ROS nodes with the
+PX4-behaving emulator over MAVLink, ``uav4pe_environments.emulation_runner``).
 """
 from __future__ import annotations
 
@@ -96,12 +97,8 @@ def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str
 
 MODES: Dict[str, ModeSpec] = {
     'sim': ModeSpec('sim', 'simulation', 'uav4pe_experiments.campaign:_run_sim'),
-    'ros-sim': ModeSpec('ros-sim', 'simulation', None,
-                        'mode ros-sim (ROS nodes with the uavasr-style emulator) is not available yet: it plugs in '
-                        'with the ROS simulation launch files; use --mode sim'),
-    'emulation': ModeSpec('emulation', 'emulation', None,
-                          'mode emulation (PX4 SITL over MAVLink) is not available yet: it plugs in with the '
-                          'emulation harness; use --mode sim'),
+    'ros-sim': ModeSpec('ros-sim', 'simulation', 'uav4pe_environments.sim_runner:run_ros_simulation'),
+    'emulation': ModeSpec('emulation', 'emulation', 'uav4pe_environments.emulation_runner:run_emulation'),
 }
 
 
@@ -123,9 +120,10 @@ def mode_spec(name: str) -> ModeSpec:
 # ------------------------------------------------------------------------------------------------ runs
 
 def derive_seed(base_seed: int, conf: str, map_name: str, run_index: int) -> int:
-    """A 63-bit seed from (base seed, conf, map, run): stable across processes, machines and Python versions."""
+    """A 31-bit seed from (base seed, conf, map, run): stable across processes, machines and Python versions, and
+    small enough for a ROS integer parameter, so the ROS modes run with exactly the seed the headless mode uses."""
     digest = hashlib.sha256(f'{int(base_seed)}|{conf}|{map_name}|{int(run_index)}'.encode('utf-8')).digest()
-    return int.from_bytes(digest[:8], 'big') >> 1
+    return int.from_bytes(digest[:8], 'big') >> 33
 
 
 @dataclass(frozen=True)
