@@ -110,6 +110,15 @@ def test_section6_headline_counts(data_2022):
     assert [a3.loc[('conf7.1', kind), 'count'] for kind in ('real', 'emulation', 'simulation')] == [11, 32, 20]
 
 
+@pytest.mark.skipif(len(CSVS) != 3, reason='the 2022 CSVs are missing')
+def test_headline_counts_as_published(data_2022):
+    """The paper's section 6 figures (facts from the publication), checked without needing its text."""
+    stats = analyze.summary(data_2022)
+    assert (stats.analysed, stats.by_type['simulation'], stats.by_type['emulation'], stats.by_type['real']) == \
+        (2112, 1659, 409, 44)
+    assert (stats.successful_all, stats.successful_without_baseline, stats.partially_successful) == (395, 299, 946)
+
+
 def _csv(tmp_path, rows, name='r.csv'):
     path = tmp_path / name
     path.write_text('\t'.join(CSV_COLUMNS) + '\n' + ''.join('\t'.join(map(str, r)) + '\n' for r in rows))

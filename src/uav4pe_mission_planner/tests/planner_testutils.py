@@ -4,8 +4,10 @@ import pathlib
 import pytest
 
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[3]
-#: the original UAV4PE 2022 configuration files live in the shared data folder next to the repository
-ORIGINAL_CONFIG_DIR = REPO_ROOT.parent / "shared" / "data" / "uav4pe-2022" / "configurations"
+#: the original UAV4PE 2022 configuration files: in the shared data folder next to the repository when it is
+#: there, else the repository's copy in reference-data/
+_BESIDE = REPO_ROOT.parent / "shared" / "data" / "uav4pe-2022" / "configurations"
+ORIGINAL_CONFIG_DIR = _BESIDE if _BESIDE.is_dir() else REPO_ROOT / "reference-data" / "uav4pe-2022" / "configurations"
 
 ALL_NAMES = ["conf%d" % i for i in range(13)] + ["conf7.%d" % i for i in range(1, 10)] + ["conf8.1"]
 
