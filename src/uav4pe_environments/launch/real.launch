@@ -63,6 +63,7 @@
     <param name="planning_period_s" value="$(arg planning_period)"/>
     <param name="out" value="$(arg out)"/>
     <param name="run_name" value="$(arg run_name)"/>
+    <param name="run_type" value="real"/>
     <param name="target_detection" value="$(eval 'vision' if arg('vision') else 'position')"/>
     <remap from="~command" to="/uav4pe_mission_planner/command"/>
     <remap from="~vehicle_status" to="/mavlink/status"/>

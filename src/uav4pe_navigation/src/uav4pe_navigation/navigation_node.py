@@ -26,6 +26,7 @@ Parameters
   so that the mission is the same as in the headless simulator (no wait while the failsafe is active). ~planner_timeout_periods (3): with no planner
   action for that many periods the navigation hovers, then (~failsafe_hover_s = 5) lands on the nearest safe cell.
   ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "").
+  ~run_type (str, "simulation"): the result's type ("simulation", "emulation" or "real"; the CSV's type column).
   ~target_detection (str, "" = the navigation settings' value): "vision" (the camera finds the target; the
   simulation launch file's default, with the camera and vision nodes) or "position" (reaching the target cell).
   ~vision_rate_hz (float, 0 = do not wait): the emulated camera's frame rate, for the vision lock-step;
@@ -87,7 +88,8 @@ class MissionSetup:
 
 class NavigationNode:
     def __init__(self, setup, period_s, first_decision_s, planner_wait_s, first_planner_wait_s,
-                 timeout_periods, failsafe_hover_s, out_dir, run_name):
+                 timeout_periods, failsafe_hover_s, out_dir, run_name,
+                 run_type="simulation"):
         from uav4pe_experiments.recorder import MissionRecorder
         self.setup = setup
         self.grid = setup.grid
@@ -104,7 +106,7 @@ class NavigationNode:
         self.vehicle = RosEmulatorVehicle(self.pub_command)
         self.recorder = MissionRecorder(setup.conf_name, self.grid.name, setup.seed, setup.max_run_time_s,
                                         setup.nav_config.strategy, setup.nav_config.battery.model,
-                                        setup.navigation_name, period_s, kind="ros-simulation")
+                                        setup.navigation_name, period_s, kind=run_type)
         self.executor = ActionExecutor(self.grid, self.vehicle, setup.nav_config, emit=self.recorder.log)
         self.watchdog = PlannerWatchdog(period_s, timeout_periods, failsafe_hover_s, start_s=first_decision_s)
         self.pub_state = rospy.Publisher("~state", MissionState, queue_size=20)
@@ -387,7 +389,8 @@ def main(argv=None):
                           float(rospy.get_param("~planner_wait_s", 5.0)),
                           float(rospy.get_param("~first_planner_wait_s", 60.0)),
                           float(rospy.get_param("~planner_timeout_periods", 3.0)),
-                          float(rospy.get_param("~failsafe_hover_s", 5.0)), out, str(rospy.get_param("~run_name", "")))
+                          float(rospy.get_param("~failsafe_hover_s", 5.0)), out, str(rospy.get_param("~run_name", "")),
+                          run_type=str(rospy.get_param("~run_type", "simulation")))
     try:
         node.configure_vision_lockstep(float(rospy.get_param("~vision_rate_hz", 0.0)),
                                        float(rospy.get_param("~vision_wait_s", 2.0)),
