@@ -236,6 +236,7 @@ class EmulatorNode:
                 self.vehicle.advance(n)
             tick += n
             s = self.snapshot()
+            s["time_s"] = round(tick * dt, 6)  # stamps from the tick count: no drift from summing dt
             boundary = self.publish(s, tick)
             if self.lockstep and boundary and not self.wait_for_ack(s["time_s"], self.lockstep_timeout_s, None) \
                     and not rospy.is_shutdown():

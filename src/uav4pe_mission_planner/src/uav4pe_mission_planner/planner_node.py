@@ -28,6 +28,9 @@ from uav4pe_mission_planner.config import load_config
 from uav4pe_mission_planner.policy import make_policy
 
 N_FLIGHT_STATES = 5
+#: ROS time moves in steps of at least one dynamics tick (20 ms); a due time counts as reached within 1 ms, so
+#: that a clock stamp a nanosecond short of it (float rounding) does not make a decision wait a whole tick
+TIME_TOLERANCE_S = 1e-3
 
 
 class PlannerNode:
@@ -57,7 +60,7 @@ class PlannerNode:
 
     def _observation(self, due_s):
         """The flight state of the tick before `due_s` (or the latest one after a wall-clock wait)."""
-        wanted = due_s - self.state_period_s - 1e-6
+        wanted = due_s - self.state_period_s - TIME_TOLERANCE_S
         deadline = time.monotonic() + self.state_wait_s
         with self.cond:
             while not rospy.is_shutdown():
@@ -92,13 +95,13 @@ def wait_until(due_s):
     if rospy.rostime.is_wallclock():
         while not rospy.is_shutdown():
             left = due_s - rospy.get_rostime().to_sec()
-            if left <= 0:
+            if left <= TIME_TOLERANCE_S:
                 return True
             time.sleep(min(left, 0.1))
         return False
     cond = rospy.rostime.get_rostime_cond()
     while not rospy.is_shutdown():
-        if rospy.get_rostime().to_sec() >= due_s - 1e-9:
+        if rospy.get_rostime().to_sec() >= due_s - TIME_TOLERANCE_S:
             return True
         with cond:
             cond.wait(0.1)
