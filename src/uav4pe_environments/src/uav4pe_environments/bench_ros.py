@@ -8,21 +8,16 @@ Prints, per run, the wall time of the whole launch (master, nodes, mission, shut
 import argparse
 import json
 import os
-import socket
 import subprocess
 import sys
 import tempfile
 import time
 
-
-def _free_port():
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
+from uav4pe_environments.launch_runner import free_port
 
 
 def run_once(conf, map_name, vision, out_dir):
-    port = _free_port()
+    port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port)
     cmd = ["roslaunch", "-p", str(port), "uav4pe_environments", "simulation.launch", "conf:=%s" % conf,
            "map:=%s" % map_name, "vision:=%s" % ("true" if vision else "false"), "out:=%s" % out_dir,
