@@ -15,5 +15,7 @@ for t in "${rostests[@]}"; do
   rostest "$pkg" "$(basename "$t")" || rc=1
 done
 echo "== pytest"
-python -m pytest "$@" || rc=1
+# Two workers (pytest-xdist): every integration test has its own ROS master on a free port, so they run side by
+# side; UAV4PE_TEST_WORKERS=0 runs them in this process, one after another.
+python -m pytest -n "${UAV4PE_TEST_WORKERS:-2}" "$@" || rc=1
 exit $rc
