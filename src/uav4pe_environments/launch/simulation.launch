@@ -19,7 +19,7 @@
   <arg name="end_with_mission" default="true" doc="end the launch when the mission ends (navigation required)"/>
   <arg name="planner_required" default="true" doc="end the launch if the planner dies"/>
   <arg name="vision" default="true" doc="run the emulated camera and the vision node, and let the camera find the target (target_detection vision); false: reaching the target cell finds it"/>
-  <arg name="camera_rate" default="5" doc="camera frames per second of sim time (the navigation tick rate)"/>
+  <arg name="camera_rate" default="2.5" doc="camera frames per second of sim time (every other navigation tick; uav4pe_vision.in_the_loop.DEFAULT_RATE_HZ, as the headless simulator)"/>
 
   <param name="/use_sim_time" value="true"/>
 

@@ -64,7 +64,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     ``max_run_time_s`` is required.
 
     ``vision`` runs the emulated camera and the detector in the loop (True: a
-    ``uav4pe_vision.in_the_loop.VisionInTheLoop`` at the navigation rate, seeded with ``seed``; or such an object):
+    ``uav4pe_vision.in_the_loop.VisionInTheLoop`` at its default camera rate, seeded with ``seed``; or such an object):
     at every navigation tick ``vision.process(now, x, y, z, yaw)`` returns a vision result or None, which goes to
     the executor (``observe_vision``), and the target is found by the camera (``target_detection: vision``, the
     settings name gets "+vision"). The wall time it costs is ``timing["vision_s"]``.
@@ -83,7 +83,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         nav_config, nav_name = load_navigation_config(navigation), str(navigation)
     if vision is True:
         from uav4pe_vision.in_the_loop import VisionInTheLoop
-        vision = VisionInTheLoop(grid_map, rate_hz=nav_config.loop_rate_hz, seed=seed)
+        vision = VisionInTheLoop(grid_map, seed=seed)  # its default camera rate, as simulation.launch
     elif vision is False:
         vision = None
     if vision is not None and nav_config.target_detection != "vision":

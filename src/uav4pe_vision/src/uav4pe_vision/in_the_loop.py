@@ -15,10 +15,15 @@ from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_vision.pipeline import VisionConfig, VisionPipeline, VisionResult
 
 MIN_CAMERA_HEIGHT_M = 0.05  # a landed UAV's camera still sees the ground from its mounting height
+#: camera frames per second of simulated time in the simulation harnesses (headless and ROS simulation.launch's
+#: camera_rate): every other navigation tick. At 1 m/s the UAV moves 0.4 m between frames while the view at the
+#: exploring altitude is about 1.6 m wide, so the 0.2 m marker is in several whole frames; it halves the camera's
+#: cost against one frame per tick.
+DEFAULT_RATE_HZ = 2.5
 
 
 class VisionInTheLoop:
-    def __init__(self, grid_map, rate_hz: float = 5.0, camera_config: CameraConfig = CameraConfig(),
+    def __init__(self, grid_map, rate_hz: float = DEFAULT_RATE_HZ, camera_config: CameraConfig = CameraConfig(),
                  vision_config: Optional[VisionConfig] = None, seed: int = 0):
         if not (rate_hz > 0.0 and math.isfinite(rate_hz)):
             raise ValueError("vision in the loop: rate_hz must be a positive number, got %r" % (rate_hz,))
