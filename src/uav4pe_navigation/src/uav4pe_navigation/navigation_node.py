@@ -351,7 +351,8 @@ class NavigationNode:
             except queue.Empty:
                 continue
             if last_status is not None and status.header.stamp <= last_status.header.stamp:
-                continue  # the emulator repeats its first state until the navigation answers
+                self.vehicle.resend_last()  # the emulator repeats a state until it has our answer to it
+                continue
             last_status = status
             reason = self.tick(status)
         if reason is None:

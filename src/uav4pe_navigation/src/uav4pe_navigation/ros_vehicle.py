@@ -13,6 +13,7 @@ class RosEmulatorVehicle(Vehicle):
         self._pub = command_publisher
         self._status = None
         self._pending = self._fresh()
+        self._last_sent = None
 
     @staticmethod
     def _fresh():
@@ -57,4 +58,11 @@ class RosEmulatorVehicle(Vehicle):
         """Send this tick's command (also the lock-step acknowledgement of the tick) and start a new one."""
         msg, self._pending = self._pending, self._fresh()
         msg.header.stamp = stamp
+        self._last_sent = msg
         self._pub.publish(msg)
+
+    def resend_last(self):
+        """Send the last tick's command again (the emulator repeats a state until it hears from us: a command
+        published before its subscription was connected is lost). Applying it twice changes nothing."""
+        if self._last_sent is not None:
+            self._pub.publish(self._last_sent)
