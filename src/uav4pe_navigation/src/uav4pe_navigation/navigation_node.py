@@ -30,7 +30,7 @@ Parameters
   ~target_detection (str, "" = the navigation settings' value): "vision" (the camera finds the target; the
   simulation launch file's default, with the camera and vision nodes) or "position" (reaching the target cell).
   ~vision_rate_hz (float, 0 = do not wait): the emulated camera's frame rate, for the vision lock-step;
-  ~vision_wait_s (2.0) and ~first_vision_wait_s (60.0): wall-clock bounds of one wait; after a timeout the node
+  ~vision_wait_s (5.0) and ~first_vision_wait_s (60.0): wall-clock bounds of one wait; after a timeout the node
   warns and carries on without waiting for vision.
 The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, or at the
 maximum run time, after writing the event log and the result.
@@ -125,7 +125,7 @@ class NavigationNode:
         self.vision_cond = threading.Condition()
         self.vision_stamps = {"surface": -math.inf, "markers": -math.inf}
         self.vision_rate_hz = 0.0
-        self.vision_wait_s = 2.0
+        self.vision_wait_s = 5.0
         self.first_vision_wait_s = 60.0
         self.vision_frames_applied = 0
         rospy.Subscriber("~vision/surface", SurfaceObservation, self.on_surface, queue_size=10, tcp_nodelay=True)
@@ -394,7 +394,7 @@ def main(argv=None):
                           run_type=str(rospy.get_param("~run_type", "simulation")))
     try:
         node.configure_vision_lockstep(float(rospy.get_param("~vision_rate_hz", 0.0)),
-                                       float(rospy.get_param("~vision_wait_s", 2.0)),
+                                       float(rospy.get_param("~vision_wait_s", 5.0)),
                                        float(rospy.get_param("~first_vision_wait_s", 60.0)))
     except ValueError as err:
         rospy.logfatal("navigation: %s" % err)
