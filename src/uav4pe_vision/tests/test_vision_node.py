@@ -95,7 +95,7 @@ def test_camera_and_vision_nodes_find_the_target_and_the_surface(rospy_node, spa
         assert (target.cell_row, target.cell_col) == (3, 3) and target.marker_id == 0
         assert abs(target.position.x - 1.25) < 0.125 and abs(target.position.y - 1.25) < 0.125
         assert found.header.frame_id == "map" and found.image_width == 256 and 0.0 <= found.pose_age_s <= 0.1
-        frame = images.find(lambda m: True)
+        frame = wait_until(lambda: images.find(lambda m: True), 20, "a camera image on /camera/image_raw")
         assert (frame.encoding, frame.width, frame.height, frame.step) == ("rgb8", 256, 192, 768)
         assert wait_until(lambda: annotated.find(lambda m: m.format == "jpeg" and len(m.data) > 1000), 20,
                           "an annotated jpeg")
