@@ -22,6 +22,7 @@ import threading
 import time
 
 import rospy
+from rosgraph_msgs.msg import Clock
 from uav4pe_msgs.msg import Action, MissionState
 
 from uav4pe_mission_planner.config import load_config
@@ -72,11 +73,14 @@ class PlannerNode:
                 self.cond.wait(min(left, 0.1))
             return None if self.latest is None else self.latest[1]
 
-    def run(self, origin_s):
+    def run(self, origin_s, now_s=0.0):
+        """Decide at every due time from `now_s` on: a planner (re)started mid-mission joins at the next due time
+        instead of replaying the decisions it missed (its policy starts again from the initial belief)."""
         self.policy.reset()
         last_action = None
+        first_slot = max(0, math.ceil((now_s - origin_s - self.first_decision_s) / self.period_s - 1e-6))
         while not rospy.is_shutdown() and self.decisions < self.n_steps:
-            due = origin_s + self.first_decision_s + self.decisions * self.period_s
+            due = origin_s + self.first_decision_s + (first_slot + self.decisions) * self.period_s
             if not wait_until(due):
                 return
             if last_action is not None:
@@ -154,10 +158,17 @@ def main(argv=None):
     warm_up(config, seed)
     node = PlannerNode(make_policy(config, seed), int(config.n_steps), period_s, first_s,
                        float(rospy.get_param("~state_period_s", 0.2)), float(rospy.get_param("~state_wait_s", 2.0)))
-    origin = 0.0 if rospy.get_param("/use_sim_time", False) else rospy.get_rostime().to_sec()
+    if rospy.get_param("/use_sim_time", False):
+        origin = 0.0
+        try:  # the current sim time (the emulator repeats its clock until the mission has started)
+            now = rospy.wait_for_message("/clock", Clock, timeout=120.0).clock.to_sec()
+        except (rospy.ROSException, rospy.ROSInterruptException):
+            now = 0.0
+    else:
+        origin = now = rospy.get_rostime().to_sec()
     rospy.loginfo("mission planner: %s (%s), seed %d, one decision every %.1f s"
                   % (config.name, config.policy, seed, period_s))
-    node.run(origin)
+    node.run(origin, now)
     rospy.spin()
     return 0
 

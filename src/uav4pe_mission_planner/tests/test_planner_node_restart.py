@@ -1,0 +1,51 @@
+"""The planner node on sim time: started (or restarted) mid-mission it joins at the next due time, stamped with
+that time, instead of replaying the decisions it missed."""
+import sys
+import threading
+import time
+
+import pytest
+
+
+def test_planner_started_mid_mission_decides_at_the_next_due_time(rospy_node, spawn):
+    from rosgraph_msgs.msg import Clock
+    from uav4pe_msgs.msg import Action
+
+    rospy_node.set_param("/use_sim_time", True)
+    clock_pub = rospy_node.Publisher("/clock", Clock, queue_size=10)
+    actions = []
+    sub = rospy_node.Subscriber("/restart_test/command", Action, actions.append, queue_size=100)
+    sim_time = {"t": 103.4}
+    stop = threading.Event()
+
+    def publish_clock():
+        while not stop.wait(0.02):
+            clock_pub.publish(Clock(clock=rospy_node.Time.from_sec(sim_time["t"])))
+
+    thread = threading.Thread(target=publish_clock, daemon=True)
+    thread.start()
+    try:
+        spawn(sys.executable, "-m", "uav4pe_mission_planner.planner_node", "__name:=restart_test", "_conf:=conf0",
+              "_state_wait_s:=0.1")
+        deadline = time.monotonic() + 60
+        while sub.get_num_connections() == 0 and time.monotonic() < deadline:  # the planner node is up
+            time.sleep(0.05)
+        assert sub.get_num_connections() > 0, "the planner node did not come up"
+        time.sleep(1.0)  # a window in which no decision may come: the next due time is 110 s of sim time
+        assert actions == [], "decided before its due time: %r" % [a.header.stamp.to_sec() for a in actions]
+        sim_time["t"] = 110.0
+        deadline = time.monotonic() + 60
+        while not actions and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert actions, "no decision at the due time"
+        assert actions[0].header.stamp.to_sec() == pytest.approx(110.0)
+        assert actions[0].action == Action.EXPLORE and actions[0].decision_number == 1
+        sim_time["t"] = 120.0
+        deadline = time.monotonic() + 30
+        while len(actions) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert [a.header.stamp.to_sec() for a in actions] == pytest.approx([110.0, 120.0])
+    finally:
+        stop.set()
+        thread.join(timeout=2)
+        rospy_node.set_param("/use_sim_time", False)
