@@ -50,8 +50,9 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Dict, List, Optional
 
+from uav4pe_navigation.executor import ACTION_NAMES as ACTION_LABELS  # Stay, Hover, Explore, Inspect, Land
+
 SCHEMA_VERSION = 1
-ACTION_LABELS = ("Stay", "Hover", "Explore", "Inspect", "Land")
 
 
 def count_actions(sequence: List[int]) -> List[int]:

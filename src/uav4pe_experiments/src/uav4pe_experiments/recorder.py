@@ -9,10 +9,8 @@ import math
 import pathlib
 from typing import Any, Dict, Optional
 
-from uav4pe_experiments.metrics import MissionResult
+from uav4pe_experiments.metrics import ACTION_LABELS, MissionResult
 from uav4pe_experiments.runlog import EventLog, write_json_atomic
-
-ACTION_NAMES = ("Stay", "Hover", "Explore", "Inspect", "Land")
 
 
 def info_field(info: Any, name: str, default=None):
@@ -44,7 +42,7 @@ class MissionRecorder:
     def decision(self, now_s: float, action: int, info: Any, observed_state: int) -> None:
         queries = int(info_field(info, "tree_queries", 0) or 0)
         self.tree_queries += queries
-        self.log.add(now_s, "decision", action=action, name=ACTION_NAMES[action] if 0 <= action < 5 else None,
+        self.log.add(now_s, "decision", action=action, name=ACTION_LABELS[action] if 0 <= action < len(ACTION_LABELS) else None,
                      observed_state=observed_state, tree_queries=queries,
                      root_values=info_field(info, "root_values"), belief=info_field(info, "belief"))
         self.sequence.append(action)

@@ -8,10 +8,10 @@ import math
 from geometry_msgs.msg import Point, Pose, PoseStamped
 from std_msgs.msg import ColorRGBA
 from uav4pe_msgs.msg import Map as MapMsg
-from uav4pe_msgs.msg import MissionState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from uav4pe_navigation import geometry
+from uav4pe_navigation.executor import STATE_NAMES
 
 MAP_FRAME = "map"
 
@@ -24,9 +24,6 @@ CELL_COLOURS_RGB = {
     MapMsg.BOUNDARY: (0.15, 0.15, 0.15),    # near black
     MapMsg.DANGEROUS: (0.90, 0.10, 0.10),   # red
 }
-STATE_NAMES = {MissionState.LANDED: "LANDED", MissionState.HOVERING: "HOVERING",
-               MissionState.EXPLORING: "EXPLORING", MissionState.INSPECTING: "INSPECTING",
-               MissionState.LANDING: "LANDING"}
 
 
 def map_message(grid, stamp):
@@ -100,7 +97,7 @@ def mission_markers(grid, target_cell, target_found, position_enu_m, status_text
 def status_text(flight_state, explored_fraction, battery_fraction, target_found):
     """The one-line status shown in rviz, e.g. 'EXPLORING | explored 42.1 % | battery 87 % | target found'."""
     return "%s | explored %.1f %% | battery %.0f %% | %s" % (
-        STATE_NAMES.get(flight_state, str(flight_state)), 100.0 * explored_fraction, 100.0 * battery_fraction,
+        STATE_NAMES[flight_state] if 0 <= flight_state < len(STATE_NAMES) else str(flight_state), 100.0 * explored_fraction, 100.0 * battery_fraction,
         "target found" if target_found else "target not found")
 
 
