@@ -74,11 +74,15 @@ class PlannerNode:
             return None if self.latest is None else self.latest[1]
 
     def run(self, origin_s, now_s=0.0):
-        """Decide at every due time from `now_s` on: a planner (re)started mid-mission joins at the next due time
-        instead of replaying the decisions it missed (its policy starts again from the initial belief)."""
+        """Decide at every due time from `now_s` on: a planner (re)started mid-mission (more than one period after
+        the first due time) joins at the next due time instead of replaying the decisions it missed (its policy
+        starts again from the initial belief)."""
         self.policy.reset()
         last_action = None
-        first_slot = max(0, math.ceil((now_s - origin_s - self.first_decision_s) / self.period_s - 1e-6))
+        late_s = now_s - origin_s - self.first_decision_s
+        # Within the first period the mission is just starting (an autopilot bridge's clock may already run while
+        # this node starts up): make the first decision at once. Later it is a restart: wait for the next slot.
+        first_slot = 0 if late_s < self.period_s else math.ceil(late_s / self.period_s - 1e-6)
         while not rospy.is_shutdown() and self.decisions < self.n_steps:
             due = origin_s + self.first_decision_s + (first_slot + self.decisions) * self.period_s
             if not wait_until(due):
