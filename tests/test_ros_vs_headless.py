@@ -28,7 +28,7 @@ def test_ros_mode_flies_the_headless_mission(map_name, tmp_path):
     from uav4pe_experiments.simulator import run_mission
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_HOME=str(tmp_path / "ros_home"))
-    cmd = ["roslaunch", "-p", str(port), "uav4pe_environments", "simulation.launch", "conf:=conf0",
+    cmd = ["roslaunch", "-p", str(port), "uav4pe_navigation", "simulation.launch", "conf:=conf0",
            "map:=%s" % map_name, "seed:=3", "out:=%s" % (tmp_path / "ros"),
            "vision:=false"]  # position detection, as the headless default: the camera runs asynchronously
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)

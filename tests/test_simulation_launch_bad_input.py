@@ -14,7 +14,7 @@ from conftest import free_port  # noqa: E402
 def test_unknown_name_stops_the_launch_and_is_named(arg, name, tmp_path):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_HOME=str(tmp_path))
-    proc = subprocess.run(["roslaunch", "-p", str(port), "uav4pe_environments", "simulation.launch", arg,
+    proc = subprocess.run(["roslaunch", "-p", str(port), "uav4pe_navigation", "simulation.launch", arg,
                            "vision:=false", "out:=%s" % (tmp_path / "out")], env=env, capture_output=True,
                           text=True, timeout=120, stdin=subprocess.DEVNULL)
     said = proc.stdout + proc.stderr

@@ -2,7 +2,7 @@
 <package format="3">
   <name>uav4pe_environments</name>
   <version>0.1.0</version>
-  <description>UAV4PE environments: the four published maps, the uavasr-style emulator dynamics and battery, the downward camera renderer, the PX4-behaving MAVLink vehicle emulator and the launch files of the simulation, emulation and real modes.</description>
+  <description>UAV4PE environments: the world the UAV flies in, ROS-free where it can be (vocabulary, maps and cell geometry, frames, the vehicle protocol, uavasr-style dynamics and battery, the camera model and renderer, resource lookup) plus the emulator and camera nodes and the rviz view.</description>
   <maintainer email="maintainers@uav4pe.org">UAV4PE maintainers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -17,12 +17,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
-  <exec_depend>uav4pe_msgs</exec_depend>
-  <exec_depend>rosbag</exec_depend>
   <exec_depend>rviz</exec_depend>
-  <exec_depend>uav4pe_mission_planner</exec_depend>
-  <exec_depend>uav4pe_navigation</exec_depend>
-  <exec_depend>uav4pe_vision</exec_depend>
-  <exec_depend>uav4pe_hardware</exec_depend>
+  <exec_depend>uav4pe_msgs</exec_depend>
   <test_depend>rostest</test_depend>
 </package>

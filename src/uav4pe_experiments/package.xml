@@ -10,9 +10,11 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-pandas</exec_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>uav4pe_environments</exec_depend>
-  <exec_depend>uav4pe_mission_planner</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
+  <exec_depend>uav4pe_environments</exec_depend>
+  <exec_depend>uav4pe_hardware</exec_depend>
+  <exec_depend>uav4pe_mission_planner</exec_depend>
+  <exec_depend>uav4pe_vision</exec_depend>
   <exec_depend>uav4pe_navigation</exec_depend>
   <test_depend>rostest</test_depend>
 </package>

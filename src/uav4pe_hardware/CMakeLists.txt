@@ -5,6 +5,5 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
-if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-endif()
+catkin_install_python(PROGRAMS scripts/mavlink_bridge scripts/px4_emulator DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -10,6 +10,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>uav4pe_navigation</exec_depend>
+  <exec_depend>uav4pe_msgs</exec_depend>
+  <exec_depend>uav4pe_environments</exec_depend>
   <test_depend>rostest</test_depend>
 </package>

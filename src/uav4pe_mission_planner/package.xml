@@ -13,5 +13,6 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
+  <exec_depend>uav4pe_environments</exec_depend>
   <test_depend>rostest</test_depend>
 </package>

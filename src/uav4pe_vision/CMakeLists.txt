@@ -7,8 +7,3 @@ catkin_package()
 
 catkin_install_python(PROGRAMS scripts/vision DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-
-if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-  add_rostest(test/mission_vision.test)
-endif()

@@ -8,7 +8,7 @@ from uav4pe_environments.camera import (MARKER_BLACK_RGB, OUTSIDE_RGB, CameraCon
                                         add_gaussian_noise)
 from uav4pe_environments.camera_model import ground_to_image_homography
 from uav4pe_environments.maps import load_map
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import pytest
 
 from uav4pe_environments.gazebo_world import COLOURS, main, marker_bits, world_sdf
 from uav4pe_environments.maps import PUBLISHED_MAPS, load_map
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 
 
 def _pose(element):

@@ -6,8 +6,8 @@ import pytest
 
 from uav4pe_environments.maps import MapError
 from uav4pe_experiments import sim_cli
-from uav4pe_experiments.metrics import SCHEMA_VERSION
-from uav4pe_experiments.runlog import read_jsonl
+from uav4pe_navigation.metrics import SCHEMA_VERSION
+from uav4pe_navigation.runlog import read_jsonl
 from uav4pe_experiments.simulator import SimulationError, run_mission
 from uav4pe_navigation.config import ConfigError
 

@@ -4,10 +4,10 @@ import threading
 
 import pytest
 
-from uav4pe_environments.px4_emulator import EmulatorConfig, Px4Emulator
+from uav4pe_hardware.px4_emulator import EmulatorConfig, Px4Emulator
 from uav4pe_hardware.manifest import PreflightThresholds
 from uav4pe_hardware.preflight import MocapMonitor, PreflightConfig, main, run_preflight
-from uav4pe_navigation.mavlink_link import LinkConfig, MavlinkLink
+from uav4pe_hardware.mavlink_link import LinkConfig, MavlinkLink
 
 FAST = PreflightConfig(PreflightThresholds(sample_s=0.6), heartbeat_timeout_s=3.0)
 

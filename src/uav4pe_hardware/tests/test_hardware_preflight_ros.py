@@ -6,7 +6,7 @@ import threading
 
 import pytest
 
-from uav4pe_environments.px4_emulator import EmulatorConfig, Px4Emulator
+from uav4pe_hardware.px4_emulator import EmulatorConfig, Px4Emulator
 
 
 def _free_udp_port():

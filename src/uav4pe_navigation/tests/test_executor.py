@@ -8,8 +8,8 @@ from uav4pe_environments.maps import DANGEROUS, SAFE, load_map, map_from_symbols
 from uav4pe_navigation.config import BatterySafety, NavigationConfig
 from uav4pe_navigation.executor import (EXPLORE, EXPLORING, HOVER, HOVERING, INSPECT, INSPECTING, LAND, LANDED,
                                         STAY_ON_GROUND, ActionExecutor)
-from uav4pe_navigation.geometry import world_to_cell
-from uav4pe_navigation.vehicle import EmulatedVehicle
+from uav4pe_environments.geometry import world_to_cell
+from uav4pe_environments.vehicle import EmulatedVehicle
 
 
 class Harness:

@@ -6,7 +6,7 @@ import pytest
 from uav4pe_environments.maps import load_map
 from uav4pe_navigation.config import ConfigError, NavigationConfig, parse_navigation_config
 from uav4pe_navigation.executor import EXPLORE, ActionExecutor
-from uav4pe_navigation.vehicle import EmulatedVehicle
+from uav4pe_environments.vehicle import EmulatedVehicle
 
 VISION = dataclasses.replace(NavigationConfig(), target_detection="vision")
 

@@ -4,10 +4,10 @@ import math
 
 import pytest
 
-from mavlink_fixtures import linked_pair, take_off, wait_until
+from uav4pe_hardware.loopback import linked_pair, take_off, wait_until
 from uav4pe_environments.maps import SAFE, load_map
 from uav4pe_navigation.executor import EXPLORE, LAND, LANDED, ActionExecutor
-from uav4pe_navigation.mavlink_vehicle import Geofence, MavlinkVehicle
+from uav4pe_hardware.mavlink_vehicle import Geofence, MavlinkVehicle
 
 SPEED = 4.0
 

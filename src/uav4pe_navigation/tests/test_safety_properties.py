@@ -11,8 +11,8 @@ from uav4pe_environments.battery import BatteryParams
 from uav4pe_environments.maps import BOUNDARY, SAFE, MapError, map_from_symbols
 from uav4pe_navigation.config import NavigationConfig
 from uav4pe_navigation.executor import LAND, LANDED, ActionExecutor
-from uav4pe_navigation.geometry import world_to_cell
-from uav4pe_navigation.vehicle import EmulatedVehicle
+from uav4pe_environments.geometry import world_to_cell
+from uav4pe_environments.vehicle import EmulatedVehicle
 
 
 @st.composite

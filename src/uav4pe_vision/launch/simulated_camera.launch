@@ -1,5 +1,5 @@
 <!-- The emulated downward camera (uav4pe_environments camera node) over the map and the vision node on its images,
-     for the simulation mode: included by uav4pe_environments/launch/simulation.launch when vision:=true.
+     for the simulation mode: included by uav4pe_navigation/launch/simulation.launch when vision:=true.
      The camera renders the emulator's state (/uavasr/status, once per navigation tick) at `rate` frames per second
      of sim time and republishes the pose of each frame on /camera/pose, which the vision node uses. -->
 <launch>

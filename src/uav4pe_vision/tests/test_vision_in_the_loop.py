@@ -2,7 +2,7 @@
 import pytest
 
 from uav4pe_environments.maps import load_map
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 from uav4pe_vision.in_the_loop import VisionInTheLoop
 from uav4pe_vision.surface import SurfaceType
 

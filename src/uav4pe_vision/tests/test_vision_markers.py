@@ -11,7 +11,7 @@ import pytest
 from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_environments.camera_model import CameraPose, ground_to_image_homography
 from uav4pe_environments.maps import load_map
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 from uav4pe_vision.evaluation import Scenario, format_results, run_scenarios, standard_scenarios
 from uav4pe_vision.markers import (MarkerConfig, MarkerDetection, MarkerDetector, locate_marker,
                                    plausible_size)

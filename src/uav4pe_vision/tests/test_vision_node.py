@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 
 
 def wait_until(condition, timeout_s, what):

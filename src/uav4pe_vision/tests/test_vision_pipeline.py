@@ -4,7 +4,7 @@ import pytest
 
 from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_environments.maps import load_map
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 from uav4pe_vision import bench
 from uav4pe_vision.image_codec import ImageFormatError, encode_jpeg, image_from_compressed, image_from_raw
 from uav4pe_vision.pipeline import VisionPipeline, annotate

@@ -4,7 +4,7 @@ import pytest
 
 from uav4pe_environments.camera import DANGEROUS, SAFE, UNEXPLORED, CameraConfig, DownwardCamera
 from uav4pe_environments.maps import load_map
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 from uav4pe_vision.calibrate import GAINS, measure
 from uav4pe_vision.surface import HsvBox, SurfaceConfig, SurfaceType, classify_surface
 

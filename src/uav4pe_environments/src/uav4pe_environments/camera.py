@@ -94,9 +94,9 @@ def aruco_dictionary(name: str):
 def _cell_affine(cell_size_m: float, start_cell: Tuple[int, int]) -> np.ndarray:
     """3x3 affine: (col, row, 1) in continuous cell units (cell centres at integers) -> (x, y, 1) in the world.
 
-    Taken from uav4pe_navigation.geometry at three cell centres, so the camera follows the navigation's convention.
+    Taken from uav4pe_environments.geometry at three cell centres, so the camera follows the navigation's convention.
     """
-    from uav4pe_navigation.geometry import cell_to_world
+    from uav4pe_environments.geometry import cell_to_world
 
     def world(row, col):
         return np.array(cell_to_world(row, col, cell_size_m=cell_size_m, origin_cell=start_cell), dtype=float)

@@ -35,7 +35,7 @@ from uav4pe_msgs.msg import VehicleStatus
 
 from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_environments.maps import MapError, load_map
-from uav4pe_navigation.frames import quaternion_to_euler
+from uav4pe_environments.frames import quaternion_to_euler
 
 _CONFIG_PARAMS = {"width_px": int, "height_px": int, "hfov_rad": float, "rate_hz": float, "noise_std": float,
                   "marker_id": int, "camera_yaw_body_rad": float}

@@ -45,7 +45,7 @@ from uav4pe_msgs.srv import SetMode, SetModeResponse
 
 from uav4pe_environments.battery import BatteryParams
 from uav4pe_environments.dynamics import DynamicsParams
-from uav4pe_navigation.vehicle import EmulatedVehicle
+from uav4pe_environments.vehicle import EmulatedVehicle
 
 MAP_FRAME = "map"
 BODY_FRAME = "base_link"

@@ -1,7 +1,7 @@
 """Gazebo worlds of the UAV4PE maps, for users who run PX4 SITL with Gazebo (Classic, SDF 1.6).
 
 One static model `uav4pe_floor` holds a 1 cm thick tile per map cell (visual `tile_<row>_<col>`, at the cell's
-centre from `uav4pe_navigation.geometry`), coloured by cell type: safe green, dangerous red, unexplored sand,
+centre from `uav4pe_environments.geometry`), coloured by cell type: safe green, dangerous red, unexplored sand,
 boundary dark grey, the target cell white. The model `aruco_target` lies on the target cell: the ArUco marker
 (OpenCV `DICT_5X5_250` id 0 by default, the vision node's default; 0.2 m black square) built from 7 x 7 black and
 white boxes, so the world needs no texture files. Marker image row 0 points to +x (the map's row -1 direction),
@@ -21,7 +21,7 @@ import numpy as np
 
 from uav4pe_environments.maps import (BOUNDARY, DANGEROUS, EXPLORED, PUBLISHED_MAPS, SAFE, TARGET, UNEXPLORED,
                                       GridMap, load_map)
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 
 TILE_THICKNESS_M = 0.01
 COLOURS: Dict[int, Tuple[float, float, float]] = {

@@ -22,8 +22,8 @@ Guarantees:
 * **Flat memory**: runs are generated lazily and submitted through a bounded window; only counters are kept.
 
 Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``ros-sim`` (the ROS
-nodes with the uavasr-style emulator, ``uav4pe_environments.sim_runner``) and ``emulation`` (the ROS nodes with the
-PX4-behaving emulator over MAVLink, ``uav4pe_environments.emulation_runner``).
+nodes with the uavasr-style emulator, ``uav4pe_experiments.sim_runner``) and ``emulation`` (the ROS nodes with the
+PX4-behaving emulator over MAVLink, ``uav4pe_experiments.emulation_runner``).
 """
 from __future__ import annotations
 
@@ -62,7 +62,7 @@ class CampaignError(InputError):
 class ModeSpec:
     """A way to run one mission. ``runner(spec, config, grid_map, workdir) -> (result dict, log path)``.
 
-    The result dict follows the metrics schema (``uav4pe_experiments.metrics``: at least targetFound,
+    The result dict follows the metrics schema (``uav4pe_navigation.metrics``: at least targetFound,
     exploredArea, takeoffsCount and actionSequence); the log is any file in ``workdir``. ``runner`` is a
     callable or an import path ``'package.module:function'``, resolved on the worker: a Dask worker or a spawned
     process sees the modes of this table, not ones registered at run time, so a new mode goes in the table as a
@@ -97,8 +97,8 @@ def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str
 
 MODES: Dict[str, ModeSpec] = {
     'sim': ModeSpec('sim', 'simulation', 'uav4pe_experiments.campaign:_run_sim'),
-    'ros-sim': ModeSpec('ros-sim', 'simulation', 'uav4pe_environments.sim_runner:run_ros_simulation'),
-    'emulation': ModeSpec('emulation', 'emulation', 'uav4pe_environments.emulation_runner:run_emulation'),
+    'ros-sim': ModeSpec('ros-sim', 'simulation', 'uav4pe_experiments.sim_runner:run_ros_simulation'),
+    'emulation': ModeSpec('emulation', 'emulation', 'uav4pe_experiments.emulation_runner:run_emulation'),
 }
 
 

@@ -4,7 +4,7 @@
                [--navigation navigation|navigation_as_run|FILE.yaml] [--decision-period 10]
 
 Writes ``<out>/<conf>_<map>_seed<seed>.events.jsonl`` (one JSON event per line) and ``...result.json`` (the schema
-in uav4pe_experiments.metrics) and prints a short summary. Bad input: one line on stderr, exit status 2, no files.
+in uav4pe_navigation.metrics) and prints a short summary. Bad input: one line on stderr, exit status 2, no files.
 """
 from __future__ import annotations
 

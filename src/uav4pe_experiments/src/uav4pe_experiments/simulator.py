@@ -20,11 +20,11 @@ from typing import Any, Optional, Tuple, Union
 from uav4pe_environments.maps import GridMap, load_map
 from uav4pe_navigation.config import NavigationConfig, load_navigation_config
 from uav4pe_navigation.executor import ActionExecutor
-from uav4pe_navigation.geometry import cell_to_world
-from uav4pe_navigation.vehicle import EmulatedVehicle
+from uav4pe_environments.geometry import cell_to_world
+from uav4pe_environments.vehicle import EmulatedVehicle
 
-from uav4pe_experiments.metrics import MissionResult
-from uav4pe_experiments.recorder import MissionRecorder
+from uav4pe_navigation.metrics import MissionResult
+from uav4pe_navigation.recorder import MissionRecorder
 
 
 class SimulationError(ValueError):

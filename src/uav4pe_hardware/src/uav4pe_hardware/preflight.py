@@ -32,7 +32,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Callable, Deque, List, Optional, Tuple
 
 from uav4pe_hardware.manifest import ManifestError, PreflightThresholds, load_manifest
-from uav4pe_navigation.mavlink_link import HeartbeatTimeoutError, LinkConfig, LinkError, MavlinkLink, Telemetry
+from uav4pe_hardware.mavlink_link import HeartbeatTimeoutError, LinkConfig, LinkError, MavlinkLink, Telemetry
 
 ESTIMATOR_REQUIRED = 1 | 2 | 4 | 8 | 32   # ATTITUDE, VELOCITY_HORIZ, VELOCITY_VERT, POS_HORIZ_REL, POS_VERT_ABS
 ESTIMATOR_ERRORS = 1024 | 2048            # GPS_GLITCH, ACCEL_ERROR
@@ -184,7 +184,7 @@ def _subscribe_mocap(topic: str, monitor: MocapMonitor, link: Optional[MavlinkLi
     import rospy
     from geometry_msgs.msg import PoseStamped
 
-    from uav4pe_navigation import frames
+    from uav4pe_environments import frames
 
     def on_pose(msg):
         p, q = msg.pose.position, msg.pose.orientation

@@ -37,9 +37,9 @@ from typing import Callable, Dict, Generator, Iterator, List, Optional, Tuple
 from uav4pe_environments.maps import BOUNDARY, DANGEROUS, SAFE, GridMap
 
 from uav4pe_navigation.config import NavigationConfig
-from uav4pe_navigation.geometry import cell_to_world, world_to_cell
+from uav4pe_environments.geometry import cell_to_world, world_to_cell
 from uav4pe_navigation.strategy import ExplorationMap, make_strategy, nearest_safe_path
-from uav4pe_navigation.vehicle import Vehicle, VehicleState
+from uav4pe_environments.vehicle import Vehicle, VehicleState
 
 STAY_ON_GROUND, HOVER, EXPLORE, INSPECT, LAND = range(5)
 ACTION_NAMES = ("Stay", "Hover", "Explore", "Inspect", "Land")

@@ -55,7 +55,7 @@ from uav4pe_environments.maps import load_map
 from uav4pe_navigation import ros_conversions as conv
 from uav4pe_navigation.config import load_navigation_config
 from uav4pe_navigation.executor import LANDED, ActionExecutor
-from uav4pe_navigation.geometry import cell_to_world, world_to_cell
+from uav4pe_environments.geometry import cell_to_world, world_to_cell
 from uav4pe_navigation.ros_vehicle import RosEmulatorVehicle
 from uav4pe_navigation.watchdog import PlannerWatchdog
 
@@ -90,7 +90,7 @@ class NavigationNode:
     def __init__(self, setup, period_s, first_decision_s, planner_wait_s, first_planner_wait_s,
                  timeout_periods, failsafe_hover_s, out_dir, run_name,
                  run_type="simulation"):
-        from uav4pe_experiments.recorder import MissionRecorder
+        from uav4pe_navigation.recorder import MissionRecorder
         self.setup = setup
         self.grid = setup.grid
         self.period_s = period_s

@@ -10,7 +10,7 @@ from std_msgs.msg import ColorRGBA
 from uav4pe_msgs.msg import Map as MapMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
-from uav4pe_navigation import geometry
+from uav4pe_environments import geometry
 from uav4pe_navigation.executor import STATE_NAMES
 
 MAP_FRAME = "map"

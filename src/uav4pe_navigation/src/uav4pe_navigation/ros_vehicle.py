@@ -5,7 +5,7 @@ Nothing here blocks: `flush` publishes, `set_status` stores.
 """
 from uav4pe_msgs.msg import VehicleCommand
 
-from uav4pe_navigation.vehicle import Vehicle, VehicleState
+from uav4pe_environments.vehicle import Vehicle, VehicleState
 
 
 class RosEmulatorVehicle(Vehicle):

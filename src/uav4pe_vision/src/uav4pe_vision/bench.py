@@ -20,7 +20,7 @@ import numpy as np
 from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_environments.camera_model import CameraPose
 from uav4pe_environments.maps import MapError, load_map
-from uav4pe_navigation.geometry import cell_to_world
+from uav4pe_environments.geometry import cell_to_world
 from uav4pe_vision.evaluation import format_results, run_scenarios, standard_scenarios
 from uav4pe_vision.markers import MarkerDetector
 from uav4pe_vision.pipeline import VisionPipeline

@@ -113,7 +113,7 @@ class MarkerDetector:
 def locate_marker(detection: MarkerDetection, camera: PinholeCamera, pose: CameraPose, ground_z_m: float = 0.0,
                   cell_size_m: float = 0.25, start_cell: Tuple[int, int] = (8, 8)) -> Optional[MarkerFix]:
     """The detection cast onto the ground plane, or None when a corner's ray misses the ground."""
-    from uav4pe_navigation.geometry import world_to_cell
+    from uav4pe_environments.geometry import world_to_cell
 
     ground = pixels_to_ground(camera, pose, detection.corners_px, ground_z_m)
     if not np.all(np.isfinite(ground)):

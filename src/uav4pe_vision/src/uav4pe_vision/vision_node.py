@@ -33,7 +33,7 @@ from uav4pe_msgs.msg import MarkerDetection as MarkerDetectionMsg
 from uav4pe_msgs.msg import MarkerDetectionArray, SurfaceObservation
 
 from uav4pe_environments.camera_model import CameraPose, PinholeCamera
-from uav4pe_navigation.frames import quaternion_to_euler
+from uav4pe_environments.frames import quaternion_to_euler
 from uav4pe_vision.config import VisionConfigError, load_settings
 from uav4pe_vision.image_codec import ImageFormatError, encode_jpeg, image_from_compressed, image_from_raw
 from uav4pe_vision.pipeline import VisionPipeline, VisionResult, annotate
