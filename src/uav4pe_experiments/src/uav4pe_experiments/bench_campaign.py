@@ -19,7 +19,6 @@ import time
 from pathlib import Path
 
 from uav4pe_experiments import campaign
-from uav4pe_experiments.cli import make_backend
 
 
 def _rss_mb() -> float:
@@ -46,7 +45,7 @@ def main(argv=None) -> int:
     try:
         manifest = campaign.plan_campaign(out, args.conf, args.maps, args.runs, 'sim', args.seed, None,
                                           datetime.datetime.now())
-        backend = make_backend(args.workers, args.scheduler)
+        backend = campaign.make_backend(args.workers, args.scheduler)
         workers = getattr(backend, 'workers', None) or getattr(backend, '_workers', '?')
         total = manifest.total_runs
         quarters = {}

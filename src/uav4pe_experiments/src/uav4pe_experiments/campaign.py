@@ -56,6 +56,17 @@ class CampaignError(InputError):
     """A campaign that cannot be planned or resumed (unknown names, bad manifest, ...)."""
 
 
+def make_backend(workers: Optional[int], scheduler: Optional[str]):
+    """The execution backend of ``--workers N`` (a local process pool; default: one per core) or ``--scheduler
+    ADDRESS`` (a Dask cluster)."""
+    if scheduler:
+        return DaskBackend(scheduler)
+    count = workers if workers is not None else (os.cpu_count() or 1)
+    if count < 1:
+        raise CampaignError(f'--workers must be at least 1, got {count}')
+    return LocalBackend(count)
+
+
 # ------------------------------------------------------------------------------------------------ modes
 
 @dataclass(frozen=True)

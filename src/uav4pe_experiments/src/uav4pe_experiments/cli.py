@@ -42,12 +42,7 @@ def _stderr(message: str) -> None:
 
 def make_backend(workers: Optional[int], scheduler: Optional[str]):
     from uav4pe_experiments import campaign
-    if scheduler:
-        return campaign.DaskBackend(scheduler)
-    count = workers if workers is not None else (os.cpu_count() or 1)
-    if count < 1:
-        raise UsageError(f'--workers must be at least 1, got {count}')
-    return campaign.LocalBackend(count)
+    return campaign.make_backend(workers, scheduler)
 
 
 def progress_printer(quiet: bool, description: str):

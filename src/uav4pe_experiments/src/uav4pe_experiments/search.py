@@ -223,7 +223,6 @@ def add_search_parser(sub) -> None:
 def cmd_search(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from uav4pe_experiments.cli import make_backend
     study_db = Path(args.study_db)
     settings = SearchSettings(
         base_conf=args.base, maps=args.maps, runs=args.runs, trials=args.trials, objective=args.objective,
@@ -238,7 +237,7 @@ def cmd_search(args: argparse.Namespace) -> int:
                             else f'last {value:.4f}')
 
     try:
-        study = run_search(settings, lambda: make_backend(args.workers, args.scheduler), on_trial)
+        study = run_search(settings, lambda: campaign.make_backend(args.workers, args.scheduler), on_trial)
     except KeyboardInterrupt:
         bar.close()
         print(f'interrupted; the study is kept in {study_db}: run the same command to continue', file=sys.stderr)

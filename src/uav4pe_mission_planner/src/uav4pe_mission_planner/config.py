@@ -28,13 +28,14 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import yaml
 
-from .uav4pe_model import build_uav4pe_pomdp
+from uav4pe_environments.vocabulary import ACTION_KEYS
+
+from .uav4pe_model import Rewards, build_uav4pe_pomdp
 
 POLICIES = ("pomcp", "always_explore")
 BELIEF_UPDATERS = ("particle", "exact")
 USED_IN = ("simulation", "emulation", "real")
 #: rollout policies: "random" or the snake_case name of an action to take at every rollout step
-ACTION_KEYS = ("stay_on_ground", "hover", "explore", "inspect", "land")
 ROLLOUT_POLICIES = ("random",) + ACTION_KEYS
 DEFAULT_MAX_RUN_TIME_S = 720.0   # run_experiment.py's maxRunTime
 DEFAULT_MAX_DEPTH = 20           # BasicPOMCP's max_depth (the paper's maxDepthTree)
@@ -56,17 +57,6 @@ def shipped_config_paths() -> List[pathlib.Path]:
 
 def _name_key(name: str):
     return tuple(int(part) if part.isdigit() else part for part in re.split(r"[.]", name.replace("conf", "")))
-
-
-@dataclass(frozen=True)
-class Rewards:
-    """The six reward parameters of Algorithm 1."""
-    inspecting: float
-    exploring: float
-    landed: float
-    landing: float
-    hovering: float
-    illegal_move_penalty: float
 
 
 @dataclass(frozen=True)

@@ -19,12 +19,11 @@ from typing import Callable, Optional, Tuple
 
 import numpy as np
 
-from .belief import ExactBayesFilter, UnweightedParticleFilter
-from .config import ACTION_KEYS, MissionConfig
-from .pomcp import POMCPPlanner, POMCPSettings
-from .uav4pe_model import Action
+from uav4pe_environments.vocabulary import ACTION_KEYS, N_ACTIONS, Action
 
-N_ACTIONS = len(ACTION_KEYS)
+from .belief import ExactBayesFilter, UnweightedParticleFilter
+from .config import MissionConfig
+from .pomcp import POMCPPlanner, POMCPSettings
 
 
 @dataclass

@@ -12,36 +12,29 @@ one, and the planner's belief after an action is Table 2's row for that action.
 """
 from __future__ import annotations
 
-import enum
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
 import numpy as np
+from uav4pe_environments.vocabulary import ACTION_NAMES, Action, FLIGHT_STATE_NAMES, FlightState
 
 from .pomdp import TabularPOMDP
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .config import Rewards
+__all__ = ["Action", "FlightState", "Rewards", "STATE_NAMES", "ACTION_NAMES", "OBSERVATION_NAMES",
+           "TABLE1_OBSERVATION", "TABLE2_TRANSITION", "reward_algorithm1", "build_uav4pe_pomdp"]
+
+STATE_NAMES = FLIGHT_STATE_NAMES
+OBSERVATION_NAMES = FLIGHT_STATE_NAMES
 
 
-class FlightState(enum.IntEnum):
-    LANDED = 0
-    HOVERING = 1
-    EXPLORING = 2
-    INSPECTING = 3
-    LANDING = 4
-
-
-class Action(enum.IntEnum):
-    STAY_ON_GROUND = 0
-    HOVER = 1
-    EXPLORE = 2
-    INSPECT = 3
-    LAND = 4
-
-
-STATE_NAMES = ("Landed", "Hovering", "Exploring", "Inspecting", "Landing")
-ACTION_NAMES = ("StayOnGround", "Hover", "Explore", "Inspect", "Land")
-OBSERVATION_NAMES = STATE_NAMES
+@dataclass(frozen=True)
+class Rewards:
+    """The six reward parameters of Algorithm 1."""
+    inspecting: float
+    exploring: float
+    landed: float
+    landing: float
+    hovering: float
+    illegal_move_penalty: float
 
 #: Table 1: observation probability of each (observed) state after action a_t; rows = actions, columns = states.
 TABLE1_OBSERVATION = np.array([
@@ -63,7 +56,7 @@ TABLE2_TRANSITION = np.array([
 ])
 
 
-def reward_algorithm1(state: int, action: int, rewards: "Rewards") -> float:
+def reward_algorithm1(state: int, action: int, rewards: Rewards) -> float:
     """Algorithm 1 of the paper: the reward is chosen by the current state.
 
     Landed: Stay on ground -> landed reward, Land -> landing reward. Algorithm 1 is silent for Landed with Hover,
@@ -86,7 +79,7 @@ def reward_algorithm1(state: int, action: int, rewards: "Rewards") -> float:
     return float(rewards.illegal_move_penalty)
 
 
-def build_uav4pe_pomdp(rewards: "Rewards", discount: float, name: str = "uav4pe") -> TabularPOMDP:
+def build_uav4pe_pomdp(rewards: Rewards, discount: float, name: str = "uav4pe") -> TabularPOMDP:
     """The tabular UAV4PE POMDP for one configuration's rewards and discount; b0 = Landed with certainty."""
     n = len(STATE_NAMES)
     T = np.broadcast_to(TABLE2_TRANSITION[None, :, :], (n, n, n)).copy()
