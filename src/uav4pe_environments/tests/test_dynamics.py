@@ -63,8 +63,9 @@ def test_disarmed_ignores_setpoints_and_modes_are_checked():
     dyn.set_position_setpoint(1.0, 1.0, 1.0)
     dyn.advance(100)
     assert dyn.position_enu_m == (0.0, 0.0, 0.0)
-    assert dyn.set_mode("AUTO_LAND") and dyn.mode == "AUTO_LAND"
-    assert not dyn.set_mode("FLY_FAST") and dyn.mode == "AUTO_LAND"
+    assert dyn.set_mode("AUTO.LAND") and dyn.mode == "AUTO.LAND"
+    assert dyn.set_mode("auto_loiter") and dyn.mode == "AUTO.LOITER"     # one spelling, whatever the caller's
+    assert not dyn.set_mode("FLY_FAST") and dyn.mode == "AUTO.LOITER"
 
 
 def test_bad_parameters_are_rejected():

@@ -43,9 +43,8 @@ def test_full_emulation_mission_explores_everything_and_lands_safe(tmp_path):
     from uav4pe_environments.maps import SAFE, load_map
     from uav4pe_experiments.campaign import RunSpec
     from uav4pe_experiments.simulator import run_mission
-    from uav4pe_mission_planner.config import load_config
-    conf_file = next(p for p in (pathlib.Path(__file__).resolve().parents[2] / "uav4pe_mission_planner" / "config")
-                     .iterdir() if p.stem == "conf0")
+    from uav4pe_mission_planner.config import config_dir, load_config
+    conf_file = next(p for p in config_dir().iterdir() if p.stem == "conf0")
     spec = RunSpec(mode="emulation", experiment_type="emulation", conf="conf0", config_text=conf_file.read_text(),
                    config_suffix=conf_file.suffix, map_name="map-16AD", run_index=0,
                    seed=SEED_MODULUS + 3,       # reduced to 3 for the 32-bit ROS parameters

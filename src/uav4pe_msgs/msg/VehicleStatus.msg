@@ -6,7 +6,7 @@ geometry_msgs/Point position        # ENU position in the map frame, metres
 geometry_msgs/Vector3 velocity      # ENU velocity, metres per second
 float64 yaw_rad                     # heading, radians, counter-clockwise from +x (east)
 bool armed                          # true while the motors are armed
-string mode                         # flight mode name, PX4 style: "OFFBOARD", "AUTO_LAND", "POSCTL", ...
+string mode                         # PX4 flight mode (uav4pe_environments.vocabulary): "OFFBOARD", "AUTO.LAND", "POSCTL", ...
 bool landed                         # true when on the ground (altitude 0)
 float64 battery_fraction            # remaining battery charge, 0..1
 float64 armed_time_s                # total seconds armed since the emulator started

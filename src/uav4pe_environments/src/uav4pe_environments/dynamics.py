@@ -16,8 +16,9 @@ from __future__ import annotations
 import dataclasses
 from typing import Tuple
 
-PX4_MODES = ("CMODE(0)", "MANUAL", "ACRO", "ALTCTL", "POSCTL", "OFFBOARD", "STABILIZED", "RATTITUDE",
-             "AUTO_MISSION", "AUTO_LOITER", "AUTO_RTL", "AUTO_LAND", "AUTO_RTGS", "AUTO_READY", "AUTO_TAKEOFF")
+from uav4pe_environments.vocabulary import EMULATOR_MODE_NAMES, MODE_OFFBOARD, normalise_mode_name
+
+PX4_MODES = EMULATOR_MODE_NAMES
 
 SETPOINT_NONE = 0
 SETPOINT_POSITION = 1
@@ -48,7 +49,7 @@ class UavasrDynamics:
 
     def __init__(self, params: DynamicsParams = DynamicsParams(),
                  position_enu_m: Tuple[float, float, float] = (0.0, 0.0, 0.0), start_armed: bool = False,
-                 start_mode: str = "OFFBOARD"):
+                 start_mode: str = MODE_OFFBOARD):
         self.params = params
         self.dt_s = 1.0 / params.rate_hz
         self.x, self.y, self.z = (float(v) for v in position_enu_m)
@@ -73,7 +74,9 @@ class UavasrDynamics:
         return True
 
     def set_mode(self, mode: str) -> bool:
-        """The set_mode service: a PX4 custom-mode name; unknown names are refused."""
+        """The set_mode service: a PX4 mode name as the vocabulary spells it ('AUTO.LAND'; 'AUTO_LAND' is read as
+        the same mode); unknown names are refused."""
+        mode = normalise_mode_name(mode)
         if mode not in PX4_MODES:
             return False
         self.mode = mode

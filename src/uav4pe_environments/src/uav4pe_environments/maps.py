@@ -34,12 +34,15 @@ from typing import Dict, List, Tuple, Union
 
 import numpy as np
 
-TARGET = 2
-UNEXPLORED = 1
-SAFE = 0
-EXPLORED = -1
-BOUNDARY = -2
-DANGEROUS = -3
+from uav4pe_environments.vocabulary import Cell
+
+# The cell codes as plain ints (they index numpy arrays and go into logs): the vocabulary's Cell values.
+TARGET = int(Cell.TARGET)
+UNEXPLORED = int(Cell.UNEXPLORED)
+SAFE = int(Cell.SAFE)
+EXPLORED = int(Cell.EXPLORED)
+BOUNDARY = int(Cell.BOUNDARY)
+DANGEROUS = int(Cell.DANGEROUS)
 
 SYMBOL_TO_CODE: Dict[str, int] = {"T": TARGET, "U": UNEXPLORED, "G": SAFE, "S": EXPLORED, "X": BOUNDARY,
                                   "R": DANGEROUS}

@@ -18,9 +18,12 @@ import time
 
 import numpy as np
 
+from uav4pe_environments import resources
+
 
 def default_config():
-    return pathlib.Path(__file__).resolve().parents[2] / "rviz" / "uav4pe.rviz"
+    """The shipped mission view (rviz/uav4pe.rviz in the package's catkin share folder)."""
+    return resources.find("uav4pe_environments", "rviz", "uav4pe.rviz")
 
 
 def _start_xvfb(width, height):

@@ -7,14 +7,16 @@ from typing import Any, Dict, Optional, Tuple
 
 import yaml
 
+from uav4pe_environments import resources
+
 
 class ManifestError(ValueError):
     """A hardware manifest or parameter file that cannot be used."""
 
 
 def config_dir() -> pathlib.Path:
-    """The package's config folder (works from the source tree and the devel space)."""
-    return pathlib.Path(__file__).resolve().parents[2] / "config"
+    """The package's config folder in its catkin share folder (the source package in devel, share/ installed)."""
+    return resources.find("uav4pe_hardware", "config")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -45,11 +45,6 @@ MAP_FRAME = "map"
 DEFAULT_FCU_URL = "udp://127.0.0.1:14540@127.0.0.1:14580"
 
 
-def status_mode_name(px4_name: str) -> str:
-    """VehicleStatus spells PX4 modes with an underscore ('AUTO_LAND'), MAVROS with a dot ('AUTO.LAND')."""
-    return px4_name.replace(".", "_")
-
-
 class MavlinkBridge:
     """Callbacks convert and hand over; the main loop owns the clock and publishing."""
 
@@ -118,7 +113,7 @@ class MavlinkBridge:
         x, y, z = state.position_enu_m if all(math.isfinite(c) for c in state.position_enu_m) else (0.0, 0.0,
                                                                                                      0.0)
         status = VehicleStatus(yaw_rad=t.yaw_enu_rad if math.isfinite(t.yaw_enu_rad) else 0.0, armed=state.armed,
-                               mode=status_mode_name(state.mode), landed=t.landed_state == LANDED_ON_GROUND,
+                               mode=state.mode, landed=t.landed_state == LANDED_ON_GROUND,
                                battery_fraction=state.battery_fraction, armed_time_s=self.armed_time_s)
         status.header.stamp, status.header.frame_id = stamp, MAP_FRAME
         status.position.x, status.position.y, status.position.z = x, y, z

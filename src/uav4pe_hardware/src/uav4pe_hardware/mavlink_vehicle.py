@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Callable, List, Optional, Tuple
 
 from uav4pe_hardware.mavlink_link import LinkConfig, LinkError, MavlinkLink, Telemetry
+from uav4pe_environments import vocabulary
 from uav4pe_environments.vehicle import Vehicle, VehicleState
 
 
@@ -105,7 +106,7 @@ class MavlinkVehicle(Vehicle):
         self._enqueue(("arm", bool(arm)))
 
     def request_mode(self, mode: str) -> None:
-        self._enqueue(("mode", mode.strip().upper().replace("AUTO_", "AUTO.")))
+        self._enqueue(("mode", vocabulary.normalise_mode_name(mode)))
 
     def send_position_target(self, x_enu_m: float, y_enu_m: float, z_enu_m: float, yaw_rad: float = 0.0) -> None:
         if self.safety_reason is None:

@@ -1,7 +1,10 @@
 """PX4 flight modes as MAVLink carries them: HEARTBEAT.custom_mode = sub_mode << 24 | main_mode << 16.
 
-Values from PX4's px4_custom_mode.h (the same as pymavlink's `mavutil.px4_map`)."""
+Values from PX4's px4_custom_mode.h (the same as pymavlink's `mavutil.px4_map`); the names are the vocabulary's
+(uav4pe_environments.vocabulary)."""
 from typing import Tuple
+
+from uav4pe_environments import vocabulary
 
 MAIN_MANUAL = 1
 MAIN_ALTCTL = 2
@@ -28,19 +31,19 @@ FLAG_MANUAL_INPUT_ENABLED = 64
 FLAG_SAFETY_ARMED = 128
 
 MODES = {
-    "MANUAL": (MAIN_MANUAL, 0),
-    "ALTCTL": (MAIN_ALTCTL, 0),
-    "POSCTL": (MAIN_POSCTL, 0),
-    "ACRO": (MAIN_ACRO, 0),
-    "OFFBOARD": (MAIN_OFFBOARD, 0),
-    "STABILIZED": (MAIN_STABILIZED, 0),
-    "RATTITUDE": (MAIN_RATTITUDE, 0),
-    "AUTO.READY": (MAIN_AUTO, SUB_AUTO_READY),
-    "AUTO.TAKEOFF": (MAIN_AUTO, SUB_AUTO_TAKEOFF),
-    "AUTO.LOITER": (MAIN_AUTO, SUB_AUTO_LOITER),
-    "AUTO.MISSION": (MAIN_AUTO, SUB_AUTO_MISSION),
-    "AUTO.RTL": (MAIN_AUTO, SUB_AUTO_RTL),
-    "AUTO.LAND": (MAIN_AUTO, SUB_AUTO_LAND),
+    vocabulary.MODE_MANUAL: (MAIN_MANUAL, 0),
+    vocabulary.MODE_ALTCTL: (MAIN_ALTCTL, 0),
+    vocabulary.MODE_POSCTL: (MAIN_POSCTL, 0),
+    vocabulary.MODE_ACRO: (MAIN_ACRO, 0),
+    vocabulary.MODE_OFFBOARD: (MAIN_OFFBOARD, 0),
+    vocabulary.MODE_STABILIZED: (MAIN_STABILIZED, 0),
+    vocabulary.MODE_RATTITUDE: (MAIN_RATTITUDE, 0),
+    vocabulary.MODE_AUTO_READY: (MAIN_AUTO, SUB_AUTO_READY),
+    vocabulary.MODE_AUTO_TAKEOFF: (MAIN_AUTO, SUB_AUTO_TAKEOFF),
+    vocabulary.MODE_AUTO_LOITER: (MAIN_AUTO, SUB_AUTO_LOITER),
+    vocabulary.MODE_AUTO_MISSION: (MAIN_AUTO, SUB_AUTO_MISSION),
+    vocabulary.MODE_AUTO_RTL: (MAIN_AUTO, SUB_AUTO_RTL),
+    vocabulary.MODE_AUTO_LAND: (MAIN_AUTO, SUB_AUTO_LAND),
 }
 _NAMES = {value: name for name, value in MODES.items()}
 
@@ -63,7 +66,7 @@ def mode_name(main_mode: int, sub_mode: int = 0) -> str:
 
 def mode_from_name(name: str) -> Tuple[int, int]:
     """(main_mode, sub_mode) for a name such as 'OFFBOARD' or 'AUTO.LAND'; a clear error otherwise."""
-    key = name.strip().upper()
+    key = vocabulary.normalise_mode_name(name)
     if key not in MODES:
         raise ValueError("unknown PX4 mode %r (known: %s)" % (name, ", ".join(sorted(MODES))))
     return MODES[key]
