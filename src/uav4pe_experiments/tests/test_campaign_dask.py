@@ -5,7 +5,7 @@ import signal
 
 import pytest
 
-from uav4pe_experiments import campaign, cli
+from uav4pe_experiments import backends, campaign, cli
 
 distributed = pytest.importorskip('distributed')
 
@@ -34,9 +34,9 @@ def _plan(root):
 
 def test_dask_campaign_survives_a_killed_worker_and_matches_local(tmp_path, cluster):
     local_root, dask_root = tmp_path / 'local', tmp_path / 'dask'
-    campaign.run_campaign(_plan(local_root), campaign.LocalBackend(1))
+    campaign.run_campaign(_plan(local_root), backends.LocalBackend(1))
 
-    backend = campaign.DaskBackend(cluster.scheduler_address)
+    backend = backends.DaskBackend(cluster.scheduler_address)
     killed = []
 
     def kill_one_worker(progress):
@@ -62,4 +62,4 @@ def test_cli_run_with_scheduler(tmp_path, cluster, capsys):
 
 def test_unreachable_scheduler_is_a_clear_error():
     with pytest.raises(campaign.CampaignError, match='tcp://127.0.0.1:9: cannot connect to a Dask scheduler'):
-        campaign.DaskBackend('tcp://127.0.0.1:9', connect_timeout_s=1.0)
+        backends.DaskBackend('tcp://127.0.0.1:9', connect_timeout_s=1.0)

@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from uav4pe_experiments import campaign, cli, extract, paths
+from uav4pe_experiments import backends, campaign, cli, extract, paths
 from uav4pe_experiments.campaign import CampaignError
 
 NOW = datetime.datetime(2022, 9, 24, 18, 15, 45)
@@ -50,7 +50,7 @@ def test_layout_manifest_and_rows(tmp_path):
     assert (exp / 'conf7.1.yaml').is_file()
     assert manifest.path == tmp_path / 'campaign-22-09-24T18-15-45.json'
     assert campaign.load_manifest(tmp_path) == manifest
-    progress = campaign.run_campaign(manifest, campaign.LocalBackend(1))
+    progress = campaign.run_campaign(manifest, backends.LocalBackend(1))
     assert (progress.present, progress.done, progress.failed) == (4, 4, 0)
     for map_name in ('map-16A', 'map-16BD'):
         for k in range(2):
@@ -69,7 +69,7 @@ def test_layout_manifest_and_rows(tmp_path):
 
 def test_resume_after_stop_gives_every_run_once_and_the_same_results(tmp_path):
     reference = tmp_path / 'reference'
-    campaign.run_campaign(_plan(reference), campaign.LocalBackend(1))
+    campaign.run_campaign(_plan(reference), backends.LocalBackend(1))
     interrupted = tmp_path / 'interrupted'
     manifest = _plan(interrupted)
     calls = {'n': 0}
@@ -78,23 +78,23 @@ def test_resume_after_stop_gives_every_run_once_and_the_same_results(tmp_path):
         calls['n'] += 1
         return calls['n'] > 1
 
-    first = campaign.run_campaign(manifest, campaign.LocalBackend(1), should_stop=stop_after_first_run)
+    first = campaign.run_campaign(manifest, backends.LocalBackend(1), should_stop=stop_after_first_run)
     assert first.present == 1
     assert not list(interrupted.rglob('times.txt'))  # only a complete campaign gets its times.txt
-    resumed = campaign.run_campaign(campaign.load_manifest(interrupted), campaign.LocalBackend(1))
+    resumed = campaign.run_campaign(campaign.load_manifest(interrupted), backends.LocalBackend(1))
     assert (resumed.already_done, resumed.done, resumed.present) == (1, 3, 4)
     assert _results(interrupted) == _results(reference)
-    again = campaign.run_campaign(campaign.load_manifest(interrupted), campaign.LocalBackend(1))
+    again = campaign.run_campaign(campaign.load_manifest(interrupted), backends.LocalBackend(1))
     assert (again.already_done, again.done) == (4, 0)
 
 
 def test_worker_count_does_not_change_results(tmp_path):
     serial, pooled = tmp_path / 'serial', tmp_path / 'pooled'
-    campaign.run_campaign(_plan(serial, runs=1), campaign.LocalBackend(1))
-    campaign.run_campaign(_plan(pooled, runs=1), campaign.LocalBackend(2))
+    campaign.run_campaign(_plan(serial, runs=1), backends.LocalBackend(1))
+    campaign.run_campaign(_plan(pooled, runs=1), backends.LocalBackend(2))
     assert _results(serial) == _results(pooled)
     different_seed = tmp_path / 'seed8'
-    campaign.run_campaign(_plan(different_seed, runs=1, base_seed=8), campaign.LocalBackend(1))
+    campaign.run_campaign(_plan(different_seed, runs=1, base_seed=8), backends.LocalBackend(1))
     assert _results(different_seed) != _results(serial)
 
 
@@ -189,13 +189,13 @@ def test_a_failing_run_is_reported_and_retried_by_resume(tmp_path):
     try:
         _FAILURES['left'] = 1
         manifest = _plan(tmp_path, mode='flaky-test', maps=['map-16A'])
-        progress = campaign.run_campaign(manifest, campaign.LocalBackend(1))
+        progress = campaign.run_campaign(manifest, backends.LocalBackend(1))
         assert (progress.done, progress.failed) == (1, 1)
         assert 'RuntimeError: simulated crash' in progress.errors[0]
         exp = tmp_path / manifest.confs[0].exp_dir / 'map-16A'
         assert (exp / 'map-16A_logRun_N1_error.txt').is_file()
         assert not (exp / 'map-16A_logRun_N1_result.json').exists()
-        resumed = campaign.run_campaign(campaign.load_manifest(tmp_path), campaign.LocalBackend(1))
+        resumed = campaign.run_campaign(campaign.load_manifest(tmp_path), backends.LocalBackend(1))
         assert (resumed.already_done, resumed.done, resumed.failed) == (1, 1, 0)
         assert not (exp / 'map-16A_logRun_N1_error.txt').exists()
     finally:
@@ -209,7 +209,7 @@ ORIGINAL_CFG = paths.legacy_data_dir() / 'configurations' / 'conf7.2.cfg'
 def test_an_original_ini_configuration_runs(tmp_path):
     manifest = _plan(tmp_path, confs=[str(ORIGINAL_CFG)], maps=['map-16B'], runs=1)
     assert manifest.confs[0].copy.endswith('conf7.2/Exp-22-09-24T18-15-45/conf7.2.cfg')
-    assert campaign.run_campaign(manifest, campaign.LocalBackend(1)).present == 1
+    assert campaign.run_campaign(manifest, backends.LocalBackend(1)).present == 1
 
 
 class _RecordingBackend:
@@ -258,7 +258,7 @@ def test_ros_sim_mode_runs_the_same_missions_as_sim(tmp_path):
     plans = {}
     for mode in ('sim', 'ros-sim'):
         plans[mode] = _plan(tmp_path / mode, confs=['conf7.1'], maps=['map-16AD'], runs=2, mode=mode)
-        campaign.run_campaign(plans[mode], campaign.LocalBackend(1))
+        campaign.run_campaign(plans[mode], backends.LocalBackend(1))
     rows = {}
     for mode in plans:
         paths = sorted((tmp_path / mode).rglob('*_result.json'))

@@ -4,7 +4,7 @@ import datetime
 import pandas as pd
 import pytest
 
-from uav4pe_experiments import analyze, campaign, cli, compare, extract, paths
+from uav4pe_experiments import analyze, backends, campaign, cli, compare, extract, paths
 
 
 @pytest.fixture(scope='module')
@@ -12,7 +12,7 @@ def conf0_campaign(tmp_path_factory):
     root = tmp_path_factory.mktemp('campaign')
     manifest = campaign.plan_campaign(root, ['conf0'], ['map-16A', 'map-16B'], 2, 'sim', 0, None,
                                       datetime.datetime(2023, 3, 1, 12, 0, 0))
-    assert campaign.run_campaign(manifest, campaign.LocalBackend(1)).present == 4
+    assert campaign.run_campaign(manifest, backends.LocalBackend(1)).present == 4
     return root
 
 

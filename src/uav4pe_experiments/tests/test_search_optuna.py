@@ -3,7 +3,7 @@ import datetime
 
 import pytest
 
-from uav4pe_experiments import campaign, cli, search
+from uav4pe_experiments import backends, campaign, cli, search
 from uav4pe_experiments.campaign import CampaignError
 
 pytest.importorskip('optuna')
@@ -28,10 +28,10 @@ def _settings(tmp_path, trials, **overrides):
 
 
 def test_study_resumes_and_writes_a_config_run_accepts(tmp_path):
-    study = search.run_search(_settings(tmp_path, 2), lambda: campaign.LocalBackend(1))
+    study = search.run_search(_settings(tmp_path, 2), lambda: backends.LocalBackend(1))
     assert len(study.trials) == 2
     first_params = [t.params for t in study.trials]
-    study = search.run_search(_settings(tmp_path, 3), lambda: campaign.LocalBackend(1))  # continue: one more
+    study = search.run_search(_settings(tmp_path, 3), lambda: backends.LocalBackend(1))  # continue: one more
     assert len(study.trials) == 3
     assert [t.params for t in study.trials[:2]] == first_params
     assert study.trials[2].params != study.trials[0].params  # the resumed sampler does not replay trial 0
@@ -48,10 +48,10 @@ def test_study_resumes_and_writes_a_config_run_accepts(tmp_path):
         assert low <= study.best_params[key] <= high
     manifest = campaign.plan_campaign(tmp_path / 'data', [str(tmp_path / 'best.yaml')], ['map-16B'], 1, 'sim', 0,
                                       60.0, datetime.datetime(2023, 1, 1))
-    assert campaign.run_campaign(manifest, campaign.LocalBackend(1)).present == 1
+    assert campaign.run_campaign(manifest, backends.LocalBackend(1)).present == 1
 
     with pytest.raises(CampaignError, match="study 't' was set up as"):
-        search.run_search(_settings(tmp_path, 4, maps=['map-16B']), lambda: campaign.LocalBackend(1))
+        search.run_search(_settings(tmp_path, 4, maps=['map-16B']), lambda: backends.LocalBackend(1))
 
 
 def _documents(root):
@@ -78,6 +78,6 @@ def test_a_search_whose_trials_keep_failing_stops_with_the_reason(tmp_path):
     campaign.register_mode(campaign.ModeSpec('crash-test', 'simulation', _always_crash))
     try:
         with pytest.raises(CampaignError, match='3 trials in a row had failed runs .*simulator crashed'):
-            search.run_search(_settings(tmp_path, 5, mode='crash-test'), lambda: campaign.LocalBackend(1))
+            search.run_search(_settings(tmp_path, 5, mode='crash-test'), lambda: backends.LocalBackend(1))
     finally:
         del campaign.MODES['crash-test']

@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from uav4pe_experiments import campaign
+from uav4pe_experiments import backends, campaign
 
 
 def _rss_mb() -> float:
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     try:
         manifest = campaign.plan_campaign(out, args.conf, args.maps, args.runs, 'sim', args.seed, None,
                                           datetime.datetime.now())
-        backend = campaign.make_backend(args.workers, args.scheduler)
+        backend = backends.make_backend(args.workers, args.scheduler)
         workers = getattr(backend, 'workers', None) or getattr(backend, '_workers', '?')
         total = manifest.total_runs
         quarters = {}

@@ -41,8 +41,8 @@ def _stderr(message: str) -> None:
 # ------------------------------------------------------------------------------------------------ run
 
 def make_backend(workers: Optional[int], scheduler: Optional[str]):
-    from uav4pe_experiments import campaign
-    return campaign.make_backend(workers, scheduler)
+    from uav4pe_experiments import backends
+    return backends.make_backend(workers, scheduler)
 
 
 def progress_printer(quiet: bool, description: str):

@@ -28,7 +28,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import yaml
 
-from uav4pe_experiments import campaign
+from uav4pe_experiments import backends, campaign
 from uav4pe_experiments.campaign import CampaignError
 from uav4pe_experiments.files import write_text
 
@@ -237,7 +237,7 @@ def cmd_search(args: argparse.Namespace) -> int:
                             else f'last {value:.4f}')
 
     try:
-        study = run_search(settings, lambda: campaign.make_backend(args.workers, args.scheduler), on_trial)
+        study = run_search(settings, lambda: backends.make_backend(args.workers, args.scheduler), on_trial)
     except KeyboardInterrupt:
         bar.close()
         print(f'interrupted; the study is kept in {study_db}: run the same command to continue', file=sys.stderr)
