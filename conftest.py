@@ -2,6 +2,11 @@
 process spawner that never leaves a process behind.
 
 Each test session starts its own master (never the fixed 11311), so two test runs can share the machine.
+
+Hypothesis profiles (property tests take their number of examples from the profile, never from the test):
+``quick`` (the default, what the test command runs: 150 examples per property, derandomized so that a run is
+repeatable) and ``deep`` (5000 examples per property, a fresh random search each run; a failure prints the
+``@reproduce_failure`` blob). Choose with ``HYPOTHESIS_PROFILE=deep ./test.sh -k properties``.
 """
 import os
 import signal
@@ -10,6 +15,21 @@ import subprocess
 import time
 
 import pytest
+from hypothesis import HealthCheck, settings
+
+HYPOTHESIS_PROFILES = {
+    "quick": dict(max_examples=150, derandomize=True, database=None),
+    "deep": dict(max_examples=5000, print_blob=True),
+}
+for _name, _values in HYPOTHESIS_PROFILES.items():
+    # The properties fly whole missions: slow examples and filtered maps are expected, not a health problem.
+    settings.register_profile(_name, deadline=None,
+                              suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much], **_values)
+_profile = os.environ.get("HYPOTHESIS_PROFILE", "quick")
+if _profile not in HYPOTHESIS_PROFILES:
+    raise pytest.UsageError("HYPOTHESIS_PROFILE=%s is not a profile (known: %s)"
+                            % (_profile, ", ".join(HYPOTHESIS_PROFILES)))
+settings.load_profile(_profile)
 
 
 def free_port():

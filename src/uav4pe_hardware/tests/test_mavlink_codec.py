@@ -1,6 +1,6 @@
 """The tolerant MAVLink 2 decoder: valid frames survive any garbage around them (property test), split reads are
 reassembled, and nothing raises."""
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink2
 
@@ -21,7 +21,6 @@ def _frames(n):
     return frames
 
 
-@settings(max_examples=150, deadline=None)
 @given(st.lists(st.binary(max_size=120), min_size=1, max_size=8), st.integers(1, 64))
 def test_every_valid_frame_is_recovered_from_garbage(garbage, chunk):
     frames = _frames(len(garbage))

@@ -13,7 +13,8 @@ flight_goals:
   arm_timeout_s: 5.0
   land_alignment_radius_m: 0.05
   touchdown_timeout_s: 10.0
-battery_safety: {critical_fraction: 0.10, resume_fraction: 0.30}
+# the emergency landing's reserve (uav4pe_navigation/reserve.py): never below critical_fraction
+battery_safety: {critical_fraction: 0.10, resume_fraction: 0.30, reserve_margin: 1.5}
 battery:
   model: draining
   initial_fraction: 1.0

@@ -123,7 +123,9 @@ def test_battery_emergency_lands_and_locks_takeoff_until_recharged():
     h = Harness("map-16AD", config=config)
     h.command(EXPLORE)
     assert h.run(40, until=lambda s: "emergency_landing" in s.kinds())
-    assert h.vehicle.battery.fraction <= 0.1
+    # the reserve (what reaching the nearest safe cell and landing needs at a 100 s endurance) is above the floor
+    emergency = next(e for e in h.events if e["event"] == "emergency_landing")
+    assert 0.1 < emergency["reserve"] < 0.3 and h.vehicle.battery.fraction <= emergency["reserve"]
     h.command(EXPLORE)  # deferred while the emergency landing runs
     assert h.run(40, until=lambda s: "emergency_landing_completed" in s.kinds())
     assert h.executor.landed and h.executor.emergency_landings == 1

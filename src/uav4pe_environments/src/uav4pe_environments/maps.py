@@ -18,8 +18,9 @@ stand for are the original framework's:
     T target (2), U unexplored (1), G safe (0), S explored (-1), X boundary / outside the area (-2),
     R dangerous (-3)
 
-Loading checks: the three header keys (no unknown or repeated key), a positive cell size, a rectangular grid of
-known symbols, a closed boundary (every cell of the outer frame is X), a start cell inside the grid on a G cell,
+Loading checks: the three header keys (no unknown or repeated key), a cell size of 0.1 to 2 m
+(``CELL_SIZE_RANGE_M``), a rectangular grid of known symbols of 3x3 to 100x100 cells, a closed boundary (every
+cell of the outer frame is X), a start cell inside the grid on a G cell,
 at least one safe (G) cell and one explorable (U or T) cell, and that every explorable cell can be reached from
 the start cell (moves between the 8 neighbours over non-X cells, never cutting the corner of an X cell).
 Errors are :class:`MapError` with ``file:line:column`` in the message.
@@ -52,6 +53,11 @@ CODE_TO_LOG_CHAR: Dict[int, str] = {TARGET: "T", UNEXPLORED: ".", SAFE: "G", EXP
                                     DANGEROUS: "R"}
 
 PUBLISHED_MAPS = ("map-16A", "map-16AD", "map-16B", "map-16BD")
+#: cell_size_m, inclusive: smaller cells are smaller than the reference UAV (a 300 mm quadrotor); larger ones make a
+#: 16-cell area over 32 m wide, where flights between cells take a good part of a 10-minute battery
+CELL_SIZE_RANGE_M = (0.1, 2.0)
+#: rows and columns at most (the navigation plans paths over every cell of the grid)
+MAX_GRID_CELLS = 100
 _HEADER_KEYS = ("name", "cell_size_m", "start_cell")
 
 # The 8 neighbour offsets, orthogonal first.
@@ -161,8 +167,9 @@ def parse_map(text: str, source: str = "<string>") -> GridMap:
         cell_size = float(size_text)
     except ValueError:
         raise MapError("%s:%d:1: cell_size_m must be a number, got %r" % (source, size_line, size_text)) from None
-    if not cell_size > 0 or not np.isfinite(cell_size):
-        raise MapError("%s:%d:1: cell_size_m must be positive, got %s" % (source, size_line, size_text))
+    if not CELL_SIZE_RANGE_M[0] <= cell_size <= CELL_SIZE_RANGE_M[1]:
+        raise MapError("%s:%d:1: cell_size_m %s is out of range [%g, %g] m (cells the UAV can fly and land in)"
+                       % ((source, size_line, size_text) + CELL_SIZE_RANGE_M))
     start_text, start_line = header["start_cell"]
     parts = start_text.replace(",", " ").split()
     try:
@@ -195,6 +202,9 @@ def parse_map(text: str, source: str = "<string>") -> GridMap:
     n_rows, n_cols = cells.shape
     if n_rows < 3 or n_cols < 3:
         raise MapError("%s: the grid must be at least 3x3 (a boundary frame around the area)" % where(0, 0))
+    if n_rows > MAX_GRID_CELLS or n_cols > MAX_GRID_CELLS:
+        raise MapError("%s: the grid is %dx%d, more than %dx%d cells" % (where(0, 0), n_rows, n_cols, MAX_GRID_CELLS,
+                                                                       MAX_GRID_CELLS))
     for r in range(n_rows):
         for c in range(n_cols):
             if (r in (0, n_rows - 1) or c in (0, n_cols - 1)) and cells[r, c] != BOUNDARY:

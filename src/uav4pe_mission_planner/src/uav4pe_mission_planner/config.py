@@ -40,6 +40,20 @@ ROLLOUT_POLICIES = ("random",) + ACTION_KEYS
 DEFAULT_MAX_RUN_TIME_S = 720.0   # run_experiment.py's maxRunTime
 DEFAULT_MAX_DEPTH = 20           # BasicPOMCP's max_depth (the paper's maxDepthTree)
 
+# The documented range of every numeric setting (README, "Ranges"); the loader rejects anything outside them with
+# a one-line error, so a configuration that passes `config check` can be planned with in bounded memory and time.
+#: (tree_queries + 1) preallocated tree nodes of 8 * (1 + 2 |A| + |A| |O|) bytes: 288 B for UAV4PE, <= 288 MB
+MAX_TREE_QUERIES = 1_000_000
+MAX_TREE_DEPTH = 1_000
+#: tree_queries * max_depth, the simulation steps of one decision when no solver.max_time_s bounds it: about 20 s
+#: at the compiled planner's 1 million steps per second (README, "Speed")
+MAX_STEPS_PER_DECISION = 20_000_000
+MAX_N_STEPS = 100_000
+MAX_RUN_TIME_S = 86_400.0        # one day of mission
+MAX_PLANNING_TIME_S = 3_600.0    # solver.max_time_s per decision
+MAX_PARTICLES = 1_000_000        # solver.particle_count
+MAX_ABS_VALUE = 1e6              # rewards, legacy numbers, exploration_constant
+
 
 class ConfigError(ValueError):
     """A configuration file is malformed; the message is one line naming file, line and key."""
@@ -131,11 +145,13 @@ class _Checker:
             self.fail(key_path, "value %r is out of range %s" % (value, _range_text(low, high, low_open, high_open)))
         return value
 
-    def integer(self, value, key_path, low=None):
+    def integer(self, value, key_path, low=None, high=None):
         if isinstance(value, bool) or not isinstance(value, int):
             self.fail(key_path, "value %r is not an integer" % (value,))
         if low is not None and value < low:
             self.fail(key_path, "value %r must be >= %d" % (value, low))
+        if high is not None and value > high:
+            self.fail(key_path, "value %r is out of range [%d, %d]" % (value, low, high))
         return value
 
     def choice(self, value, key_path, choices):
@@ -170,26 +186,28 @@ def _build(data: Dict[str, Any], check: _Checker) -> MissionConfig:
     name = check.string(data["name"], ("name",))
     policy = check.choice(data["policy"], ("policy",), POLICIES)
     discount = check.number(data["discount"], ("discount",), 0.0, 1.0, low_open=True)
-    n_steps = check.integer(data["n_steps"], ("n_steps",), 1)
-    max_depth = check.integer(data["max_depth"], ("max_depth",), 1)
+    n_steps = check.integer(data["n_steps"], ("n_steps",), 1, MAX_N_STEPS)
+    max_depth = check.integer(data["max_depth"], ("max_depth",), 1, MAX_TREE_DEPTH)
     run_times = data["max_run_time_s"]
     if not isinstance(run_times, list):
         run_times = [run_times]
     if not run_times:
         check.fail(("max_run_time_s",), "empty list")
-    max_run_time_s = [check.number(v, ("max_run_time_s",), 0.0, low_open=True) for v in run_times]
+    max_run_time_s = [check.number(v, ("max_run_time_s",), 0.0, MAX_RUN_TIME_S, low_open=True) for v in run_times]
     rewards_data = check.mapping(data["rewards"], ("rewards",), _REWARD_KEYS, _REWARD_KEYS)
-    rewards = Rewards(**{k: check.number(rewards_data[k], ("rewards", k)) for k in _REWARD_KEYS})
+    rewards = Rewards(**{k: check.number(rewards_data[k], ("rewards", k), -MAX_ABS_VALUE, MAX_ABS_VALUE)
+                         for k in _REWARD_KEYS})
     solver_data = check.mapping(data.get("solver") or {}, ("solver",), _SOLVER_KEYS)
     solver_values = {}
     for key, value in solver_data.items():
         kp = ("solver", key)
         if key == "tree_queries":
-            solver_values[key] = check.integer(value, kp, 1)
+            solver_values[key] = check.integer(value, kp, 1, MAX_TREE_QUERIES)
         elif key == "exploration_constant":
-            solver_values[key] = check.number(value, kp, 0.0)
+            solver_values[key] = check.number(value, kp, 0.0, MAX_ABS_VALUE)
         elif key == "max_time_s":
-            solver_values[key] = None if value is None else check.number(value, kp, 0.0, low_open=True)
+            solver_values[key] = None if value is None else check.number(value, kp, 0.0, MAX_PLANNING_TIME_S,
+                                                                         low_open=True)
         elif key == "rollout_policy":
             solver_values[key] = check.choice(value, kp, ROLLOUT_POLICIES)
         elif key == "default_action":
@@ -197,7 +215,12 @@ def _build(data: Dict[str, Any], check: _Checker) -> MissionConfig:
         elif key == "belief":
             solver_values[key] = check.choice(value, kp, BELIEF_UPDATERS)
         elif key == "particle_count":
-            solver_values[key] = None if value is None else check.integer(value, kp, 1)
+            solver_values[key] = None if value is None else check.integer(value, kp, 1, MAX_PARTICLES)
+    steps = solver_values.get("tree_queries", SolverConfig.tree_queries) * max_depth
+    if solver_values.get("max_time_s") is None and steps > MAX_STEPS_PER_DECISION:
+        check.fail(("solver", "tree_queries"), "tree_queries x max_depth = %d simulation steps per decision is more "
+                   "than %d (about 20 s each); lower one of them or set solver.max_time_s"
+                   % (steps, MAX_STEPS_PER_DECISION))
     map_name = data.get("map")
     if map_name is not None:
         check.string(map_name, ("map",))
@@ -287,9 +310,9 @@ _LAYOUTS = {
 def _check_legacy(check: _Checker, key_path, key, value):
     kind = _INI_LEGACY_KEYS[key]
     if kind == "number":
-        check.number(value, key_path)
+        check.number(value, key_path, -MAX_ABS_VALUE, MAX_ABS_VALUE)
     elif kind == "int":
-        check.integer(value, key_path, 0)
+        check.integer(value, key_path, 0, MAX_N_STEPS)
     elif kind == "bool" and not isinstance(value, bool):
         check.fail(key_path, "value %r is not true/false" % (value,))
     elif kind == "str":

@@ -11,12 +11,18 @@ The YAML mirrors the dataclasses (every key optional, defaults are the original 
     flight_goals: {velocity_horizontal_m_s: 1.0, velocity_vertical_m_s: 1.0, position_radius_m: 0.25,
                    goal_timeout_s: 10.0, takeoff_delay_s: 3.0, arm_timeout_s: 5.0, land_alignment_radius_m: 0.05,
                    touchdown_timeout_s: 10.0}
-    battery_safety: {critical_fraction: 0.10, resume_fraction: 0.30}
+    battery_safety: {critical_fraction: 0.10, resume_fraction: 0.30, reserve_margin: 1.5}
     battery: {model: draining, initial_fraction: 1.0, flight_endurance_s: 600.0, charge_time_s: 1200.0,
               constant_fraction: 0.58}                       # the emulated vehicle's battery
     dynamics: {rate_hz: 50.0, w0_xy: 1.0, w0_z: 1.0, max_vel_xy: 2.5, max_vel_z: 1.0, auto_disarm_height_m: 0.2}
     target_detection: position # position: reaching the target cell finds the target (the original simulation)
                                # vision: the camera seeing the target marker finds it (the ROS modes' default)
+
+Every numeric setting has a range (``RANGES`` below, inclusive), checked by the loader and by every
+``NavigationConfig``; a value outside it is an error naming the file and the key path, e.g.
+``nav.yaml: battery.flight_endurance_s = 5.0 is out of range [30, 36000]``. ``battery_safety.critical_fraction`` is
+the floor of the emergency-landing reserve (:mod:`uav4pe_navigation.reserve`) and never below 0.10;
+``battery_safety.reserve_margin`` (1.5, range 1..10) multiplies the estimated landing time.
 
 Shipped presets in the package's ``config/`` folder: ``navigation`` (the defaults) and ``navigation_as_run`` (the
 2022 behaviour: as-run strategy and the constant battery).
@@ -24,10 +30,11 @@ Shipped presets in the package's ``config/`` folder: ``navigation`` (the default
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import pathlib
 import typing
-from typing import Any, Dict, Union
+from typing import Any, Dict, Tuple, Union
 
 import yaml
 
@@ -44,6 +51,52 @@ TARGET_DETECTION_MODES = ("position", "vision")
 
 class ConfigError(ValueError):
     """A navigation settings file or value that cannot be used (the message names the file and key)."""
+
+
+#: The documented range (inclusive) of every numeric setting, by its key path; enforced for every NavigationConfig
+#: (loaded or built in code). They bound what the reference UAV in its arena can fly and what the loops can keep
+#: up with: a navigation loop of 0.5..50 Hz and dynamics of 10..1000 Hz (a tick per loop at least), speeds,
+#: convergence radii and altitudes of a small multicopter indoors, and a battery of 30 s to 10 h (shorter than a
+#: landing takes, an emergency landing could never finish).
+RANGES: Dict[str, Tuple[float, float]] = {
+    "loop_rate_hz": (0.5, 50.0),
+    "altitudes.explore_m": (0.2, 50.0),
+    "altitudes.inspect_m": (0.1, 50.0),
+    "altitudes.landed_below_m": (0.05, 2.0),
+    "flight_goals.velocity_horizontal_m_s": (0.05, 10.0),
+    "flight_goals.velocity_vertical_m_s": (0.05, 5.0),
+    "flight_goals.position_radius_m": (0.01, 2.0),
+    "flight_goals.goal_timeout_s": (0.5, 600.0),
+    "flight_goals.takeoff_delay_s": (0.0, 60.0),
+    "flight_goals.arm_timeout_s": (0.5, 120.0),
+    "flight_goals.land_alignment_radius_m": (0.005, 1.0),
+    "flight_goals.touchdown_timeout_s": (0.5, 600.0),
+    "battery_safety.critical_fraction": (0.10, 0.90),
+    "battery_safety.resume_fraction": (0.10, 1.0),
+    "battery_safety.reserve_margin": (1.0, 10.0),
+    "battery.initial_fraction": (0.0, 1.0),
+    "battery.flight_endurance_s": (30.0, 36_000.0),
+    "battery.charge_time_s": (1.0, 360_000.0),
+    "battery.constant_fraction": (0.0, 1.0),
+    "dynamics.rate_hz": (10.0, 1000.0),
+    "dynamics.w0_xy": (0.05, 50.0),
+    "dynamics.w0_z": (0.05, 50.0),
+    "dynamics.max_vel_xy": (0.05, 20.0),
+    "dynamics.max_vel_z": (0.05, 10.0),
+    "dynamics.auto_disarm_height_m": (0.0, 5.0),
+}
+
+
+def _check_ranges(record, prefix: str = "") -> None:
+    for f in dataclasses.fields(record):
+        value = getattr(record, f.name)
+        key = prefix + f.name
+        if dataclasses.is_dataclass(value):
+            _check_ranges(value, key + ".")
+        elif key in RANGES:
+            low, high = RANGES[key]
+            if not low <= value <= high:  # (NaN fails too)
+                raise ValueError("%s = %r is out of range [%g, %g]" % (key, value, low, high))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,8 +137,11 @@ class FlightGoalParams:
 
 @dataclasses.dataclass(frozen=True)
 class BatterySafety:
+    #: the floor of the emergency-landing reserve (uav4pe_navigation.reserve)
     critical_fraction: float = 0.10
     resume_fraction: float = 0.30
+    #: the reserve is this many times the estimated landing time's share of the endurance
+    reserve_margin: float = 1.5
 
     def __post_init__(self):
         if not 0.0 <= self.critical_fraction < self.resume_fraction <= 1.0:
@@ -114,6 +170,7 @@ class NavigationConfig:
         if self.target_detection not in TARGET_DETECTION_MODES:
             raise ValueError("target_detection must be one of %s, got %r"
                              % (", ".join(TARGET_DETECTION_MODES), self.target_detection))
+        _check_ranges(self)
 
 
 def config_dir() -> pathlib.Path:
@@ -121,7 +178,7 @@ def config_dir() -> pathlib.Path:
     return pathlib.Path(__file__).resolve().parents[2] / "config"
 
 
-def _build(cls, data: Any, where: str):
+def _build(cls, data: Any, where: str, prefix: str = ""):
     if not isinstance(data, dict):
         raise ConfigError("%s: expected a mapping, got %s" % (where, type(data).__name__))
     hints = typing.get_type_hints(cls)
@@ -133,10 +190,13 @@ def _build(cls, data: Any, where: str):
         kind = hints[key]
         key_where = "%s.%s" % (where, key) if not where.endswith(":") else "%s %s" % (where, key)
         if dataclasses.is_dataclass(kind):
-            kwargs[key] = _build(kind, value, key_where)
+            kwargs[key] = _build(kind, value, key_where, prefix + key + ".")
         elif kind is float:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ConfigError("%s: expected a number, got %r" % (key_where, value))
+            low, high = RANGES.get(prefix + key, (-math.inf, math.inf))
+            if not low <= value <= high:  # before the record's own checks, so the message names the key
+                raise ConfigError("%s = %r is out of range [%g, %g]" % (key_where, float(value), low, high))
             kwargs[key] = float(value)
         elif kind is str:
             if not isinstance(value, str):

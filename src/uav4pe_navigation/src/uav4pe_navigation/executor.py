@@ -19,12 +19,17 @@ per-goal timeout. Take-off: arm in OFFBOARD (refusals are retried), wait ``takeo
 speed, hold until converged. Flight states reported (the planner's observation): 0 LANDED, 1 HOVERING,
 2 EXPLORING, 3 INSPECTING, 4 LANDING.
 
-Battery: at or below ``critical_fraction`` while airborne the executor aborts the current action and lands on the
-nearest safe cell (an emergency landing; commands arriving meanwhile are deferred until it ends); take-off is
-refused (the UAV stays landed, charging) until the battery is above ``resume_fraction``.
+Battery: at or below the landing reserve while armed the executor aborts the current action and lands on the
+nearest safe cell (an emergency landing; commands arriving meanwhile are deferred until it ends). The reserve is
+what the flight to the nearest safe cell and the descent need (:mod:`uav4pe_navigation.reserve`), never less than
+``critical_fraction``. Take-off is refused (the UAV stays landed, charging) until the battery is above
+``resume_fraction``.
 
-Safety monitor: counts an unsafe event when the UAV is over a boundary cell or outside the grid, or touches down
-anywhere but a safe cell. Every decision is reported to the ``emit`` callable as one event dict.
+Safety monitor: counts an unsafe event when the UAV is over a boundary cell or outside the grid (also when it
+crossed one between two ticks: the segment between the two measured positions is checked), or touches down anywhere
+but a safe cell. Flight never cuts across an X cell: a goal whose straight line is not clear of X cells is flown as a
+shortest path of allowed one-cell moves from the cell the UAV is actually in (:meth:`ActionExecutor._safe_goto`).
+Every decision is reported to the ``emit`` callable as one event dict.
 
 Not thread-safe by itself: a ROS node that calls :meth:`command` from a subscriber thread and :meth:`update` from
 a timer must hold one lock around both (each call is short, so the lock is never held long).
@@ -34,11 +39,14 @@ from __future__ import annotations
 import math
 from typing import Callable, Dict, Generator, Iterator, List, Optional, Tuple
 
+import numpy as np
+
 from uav4pe_environments.maps import BOUNDARY, DANGEROUS, SAFE, GridMap
 
 from uav4pe_navigation.config import NavigationConfig
+from uav4pe_navigation.reserve import LandingReserve
 from uav4pe_environments.geometry import cell_to_world, world_to_cell
-from uav4pe_navigation.strategy import ExplorationMap, make_strategy, nearest_safe_path
+from uav4pe_navigation.strategy import ExplorationMap, make_strategy, nearest_safe_path, shortest_path
 from uav4pe_environments.vehicle import Vehicle, VehicleState
 
 STAY_ON_GROUND, HOVER, EXPLORE, INSPECT, LAND = range(5)
@@ -62,6 +70,7 @@ class ActionExecutor:
         self.exploration = ExplorationMap(grid_map)
         self.exploration.find_target_on_reach = config.target_detection == "position"
         self.strategy = make_strategy(config.strategy)
+        self.landing_reserve = LandingReserve(grid_map, config)
         self._emit_fn = emit
         self._cell_size = grid_map.cell_size_m
         self._origin = grid_map.start_cell
@@ -79,6 +88,7 @@ class ActionExecutor:
         self._last_goal_cell = grid_map.start_cell
         self._was_armed = False
         self._outside = False
+        self._last_xy: Optional[Tuple[float, float]] = None
         self._emergency = False
         self._deferred: Optional[int] = None
         self.takeoff_locked = False
@@ -204,7 +214,15 @@ class ActionExecutor:
         if outside and not self._outside:
             self.unsafe_events += 1
             self._emit("unsafe", kind="outside_area", cell=list(cell))
+        elif not outside and not self._outside and self._last_xy is not None:
+            # Between two ticks the UAV moves up to a few centimetres: a crossing of an X corner that starts and
+            # ends between them is seen on the straight segment joining the two positions.
+            crossed = self._boundary_cell_on_segment(self._last_xy, (x, y))
+            if crossed is not None:
+                self.unsafe_events += 1
+                self._emit("unsafe", kind="crossed_boundary", cell=list(crossed))
         self._outside = outside
+        self._last_xy = (x, y)
         if self._was_armed and not vs.armed and z < self.config.altitudes.landed_below_m:
             self.touchdowns.append((self._now, cell, code))
             self._emit("touchdown", cell=list(cell), code=code)
@@ -215,14 +233,19 @@ class ActionExecutor:
         self._was_armed = vs.armed
         safety = self.config.battery_safety
         battery = vs.battery_fraction
-        if battery <= safety.critical_fraction:
+        reserve = safety.critical_fraction
+        if vs.armed:
+            under = self._flyable_cell_under() if outside else cell
+            ux, uy = self._centre_of(under)
+            reserve = self.landing_reserve.fraction(under, math.hypot(x - ux, y - uy), z)
+        if battery <= reserve:
             if not self.takeoff_locked:
                 self.takeoff_locked = True
                 self._emit("takeoff_locked", battery=round(battery, 4))
             if vs.armed and not self._emergency:
                 self._emergency = True
                 self.emergency_landings += 1
-                self._emit("emergency_landing", battery=round(battery, 4))
+                self._emit("emergency_landing", battery=round(battery, 4), reserve=round(reserve, 4))
                 self._task = self._emergency_task()
                 self._task_action = None
         elif self.takeoff_locked and battery > safety.resume_fraction:
@@ -300,7 +323,7 @@ class ActionExecutor:
             target = self.strategy.next_cell(self.exploration, here)
             self._emit("moving_to_cell", cell=list(target), explored_pct=round(100.0 * self.exploration.fraction, 2))
             x, y = self._centre_of(target)
-            if (yield from self._safe_goto(here, x, y, altitude)):
+            if (yield from self._safe_goto(target, altitude)):
                 self._last_goal_cell = target
                 newly, is_target = self.exploration.mark_reached(target)
                 self._emit("cell_reached", cell=list(target), newly_explored=newly,
@@ -417,14 +440,50 @@ class ActionExecutor:
                 return False
             yield
 
-    def _safe_goto(self, from_cell: Tuple[int, int], x: float, y: float, z: float) -> Iterator[None]:
-        """A flight goal that never cuts across an X cell: when the straight line from the current position is
-        not clear of X cells (with a margin), first settle over the centre of ``from_cell`` (the cell the move
-        was planned from), from where the straight line to an allowed neighbour cell is clear."""
-        px, py, pz = self._vs.position_enu_m
-        if not self._clear_line((px, py), (x, y)):
-            yield from self._settle_over(from_cell, pz)
-        return (yield from self._goto(x, y, z))
+    def _safe_goto(self, cell: Tuple[int, int], z: float) -> Iterator[None]:
+        """Fly to the centre of ``cell`` at altitude ``z`` without ever cutting across an X cell; returns True when
+        converged, False on a timeout or when no path exists.
+
+        Where the straight line from the current position is clear of X cells (with a margin) it is flown
+        directly. Otherwise the UAV first settles over the centre of the cell it is in (a cell is convex, so that
+        short move stays inside it), then flies a shortest path of allowed moves to ``cell``, as straight legs
+        between the cells where the line of sight turns, re-checking from where it actually is before each leg.
+        The cell the move was planned from is not used: with ``pose_cell: goal``, or after an interrupted
+        action, the UAV may be far from it."""
+        tx, ty = self._centre_of(cell)
+        for _leg in range(self.grid_map.cells.size + 1):
+            px, py, pz = self._vs.position_enu_m
+            if self._clear_line((px, py), (tx, ty)):
+                return (yield from self._goto(tx, ty, z))
+            here = self._flyable_cell_under()
+            path = shortest_path(self.grid_map.cells, here, [cell])
+            if path is None:
+                self._emit("no_path", cell=list(cell), start=list(here))
+                return False
+            if not (yield from self._settle_over(here, pz)):
+                return False
+            waypoint = self._line_of_sight_waypoints(path)[0]
+            wx, wy = self._centre_of(waypoint)
+            if waypoint == tuple(cell):
+                return (yield from self._goto(wx, wy, z))
+            # A goal converges within position_radius_m (as much as a cell): settle over the turn's centre so the
+            # next leg starts inside the waypoint cell, and the next pass plans from there.
+            if not ((yield from self._goto(wx, wy, z)) and (yield from self._settle_over(waypoint, z))):
+                return False
+        self._emit("no_path", cell=list(cell), start=list(self._flyable_cell_under()), reason="too many legs")
+        return False
+
+    def _flyable_cell_under(self) -> Tuple[int, int]:
+        """The cell under the UAV; over an X cell or outside the grid (which the monitor counts as unsafe), the
+        nearest non-X cell, so that the way back can be planned."""
+        x, y, _ = self._vs.position_enu_m
+        cell = self._cell_of(x, y)
+        if self._code_at(cell) != BOUNDARY:
+            return cell
+        flyable = np.argwhere(self.grid_map.cells != BOUNDARY)
+        centres = [self._centre_of((int(r), int(c))) for r, c in flyable]
+        best = min(range(len(flyable)), key=lambda i: (centres[i][0] - x) ** 2 + (centres[i][1] - y) ** 2)
+        return (int(flyable[best][0]), int(flyable[best][1]))
 
     def _settle_over(self, cell: Tuple[int, int], z: float) -> Iterator[None]:
         """Hold over the centre of ``cell`` until within the alignment radius and nearly still."""
@@ -452,9 +511,7 @@ class ActionExecutor:
         fg = self.config.flight_goals
         altitude = self.config.altitudes.explore_m
         x, y, z = self._vs.position_enu_m
-        here = self._cell_of(x, y)
-        if self._code_at(here) == BOUNDARY:
-            here = self._last_goal_cell
+        here = self._flyable_cell_under()
         path = nearest_safe_path(self.grid_map.cells, self._safe_mask, here)
         if path is None:  # cannot happen on a validated map (the start cell is safe and reachable)
             path = [self._last_goal_cell]
@@ -462,12 +519,8 @@ class ActionExecutor:
         self._emit("going_to_safe_cell", cell=list(safe_cell), reason=reason)
         cx, cy = self._centre_of(safe_cell)
         if math.hypot(x - cx, y - cy) > fg.position_radius_m:
-            previous = here
-            for waypoint in self._line_of_sight_waypoints(path):
-                wx, wy = self._centre_of(waypoint)
-                while not (yield from self._safe_goto(previous, wx, wy, altitude)):
-                    pass
-                previous = waypoint
+            while not (yield from self._safe_goto(safe_cell, altitude)):
+                pass
         # Align over the cell centre before descending, so the touchdown is inside the safe cell.
         z_hold = max(self._vs.position_enu_m[2], self.config.altitudes.landed_below_m)
         while not (yield from self._settle_over(safe_cell, z_hold)):
@@ -502,6 +555,21 @@ class ActionExecutor:
             x, y = self._centre_of(path[j])
             i = j
         return waypoints or [path[-1]]
+
+    def _boundary_cell_on_segment(self, a: Tuple[float, float], b: Tuple[float, float]) -> Optional[Tuple[int, int]]:
+        """The first X cell (or cell outside the grid) that the segment a-b passes over, or None.
+
+        Sampled every 2 % of a cell, finer than any corner a 50 Hz flight could cut without being seen."""
+        if self._rectangular_area:
+            return None  # both ends are inside the area (checked by the caller) and the area is convex
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        n = int(length / (0.02 * self._cell_size)) + 1
+        for k in range(1, n):
+            t = k / n
+            cell = self._cell_of(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+            if self._code_at(cell) == BOUNDARY:
+                return cell
+        return None
 
     def _clear_line(self, a: Tuple[float, float], b: Tuple[float, float]) -> bool:
         if self._rectangular_area and self._code_at(self._cell_of(*a)) != BOUNDARY \
