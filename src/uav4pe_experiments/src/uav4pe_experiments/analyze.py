@@ -55,6 +55,8 @@ def load_results(paths: Iterable[Path]) -> pd.DataFrame:
         if missing:
             raise AnalysisError(f'{path}:1: missing column(s) {", ".join(missing)} '
                                 f'(the header must be the TAB-separated Table 3 columns)')
+        if frame.empty:
+            raise AnalysisError(f'{path}:2: no result rows (the file holds only the header line)')
         frame['source'] = path.name
         frame['line'] = np.arange(2, len(frame) + 2)
         for name in NUMERIC_COLUMNS:

@@ -315,16 +315,58 @@ def load_manifest(path: Path) -> Manifest:
         data = json.loads(path.read_text(encoding='utf-8'))
     except OSError as exc:
         raise CampaignError(f'{path}: cannot read the campaign manifest: {exc.strerror}')
+    except UnicodeDecodeError:
+        raise CampaignError(f'{path}: not a campaign manifest (not UTF-8 text)')
     except json.JSONDecodeError as exc:
         raise CampaignError(f'{path}:{exc.lineno}: campaign manifest is not valid JSON: {exc.msg}')
     if not isinstance(data, dict) or data.get('format') != MANIFEST_FORMAT:
         raise CampaignError(f'{path}: not a campaign manifest (key format is not {MANIFEST_FORMAT!r})')
-    try:
-        confs = [ConfEntry(**entry) for entry in data['confs']]
-        return Manifest(data['created'], data['mode'], data['experiment_type'], int(data['base_seed']),
-                        int(data['runs']), list(data['maps']), confs, path)
-    except (KeyError, TypeError) as exc:
-        raise CampaignError(f'{path}: campaign manifest lacks or mistypes key {exc}')
+    problem = _manifest_problem(data)
+    if problem:
+        raise CampaignError(f'{path}: campaign manifest {problem}')
+    confs = [ConfEntry(**entry) for entry in data['confs']]
+    return Manifest(data['created'], data['mode'], data['experiment_type'], data['base_seed'], data['runs'],
+                    list(data['maps']), confs, path)
+
+
+def _manifest_problem(data: Dict[str, Any]) -> str:
+    """What is missing or mistyped in a manifest's keys ('' when nothing): a damaged manifest is refused before
+    any run starts or any file is written."""
+    def text(value):
+        return isinstance(value, str) and bool(value)
+
+    def count(value, low):
+        return isinstance(value, int) and not isinstance(value, bool) and value >= low
+
+    def relative(value):
+        return text(value) and not Path(value).is_absolute() and '..' not in Path(value).parts
+
+    checks = (('created', text, 'a text'), ('mode', text, 'a mode name'), ('experiment_type', text, 'a text'),
+              ('base_seed', lambda v: count(v, 0), 'an integer >= 0'), ('runs', lambda v: count(v, 1), 'an integer >= 1'),
+              ('maps', lambda v: isinstance(v, list) and v and all(map(text, v)), 'a list of map names'),
+              ('confs', lambda v: isinstance(v, list) and v and all(isinstance(e, dict) for e in v),
+               'a list of configuration entries'))
+    for key, ok, expected in checks:
+        if key not in data:
+            return f'lacks key {key!r}'
+        if not ok(data[key]):
+            return f'key {key!r}: expected {expected}, got {str(data[key])[:60]!r}'
+    fields = {f.name for f in dataclasses.fields(ConfEntry)}
+    for index, entry in enumerate(data['confs']):
+        where = f'key confs[{index}]'
+        unknown = set(entry) - fields
+        if unknown:
+            return f'{where}: unknown key {sorted(unknown)[0]!r}'
+        for key in ('name', 'source', 'copy', 'exp_dir', 'max_run_time_s'):
+            if key not in entry:
+                return f'{where}: lacks key {key!r}'
+        if not (text(entry['name']) and isinstance(entry['source'], str) and relative(entry['copy'])
+                and relative(entry['exp_dir']) and isinstance(entry.get('seed_name', ''), str)):
+            return f'{where}: name, source, copy, exp_dir (paths inside the campaign folder) must be texts'
+        run_time = entry['max_run_time_s']
+        if isinstance(run_time, bool) or not isinstance(run_time, (int, float)) or not 0 < run_time <= 86_400:
+            return f'{where}: key max_run_time_s: expected seconds in (0, 86400], got {run_time!r}'
+    return ''
 
 
 def resolve_maps(names: Sequence[str]) -> List[str]:

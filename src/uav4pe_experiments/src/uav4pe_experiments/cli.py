@@ -8,7 +8,9 @@ Subcommands (``uav4pe-experiments <cmd> --help`` for the options):
 * ``compare``  a new campaign side by side with the 2022 data;
 * ``search``   Optuna search over rewards and discount, writing the best configuration as YAML.
 
-Errors in the input are reported as one line naming the file (and line or key) with exit status 2.
+Errors in the input are reported as one line naming the file (and line or key) with exit status 2, before
+anything is written: every ``--out`` is checked first (``uav4pe_environments.output_paths``), and files are written
+atomically, so a failed command leaves no half-written output.
 """
 from __future__ import annotations
 
@@ -19,7 +21,10 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
 
+from uav4pe_environments.output_paths import OutputPathError, check_output_file, check_output_folder
+
 from uav4pe_experiments import extract, paths
+from uav4pe_experiments.arguments import OneLineErrorParser, non_negative_int, positive_int, positive_seconds
 from uav4pe_experiments.errors import InputError
 
 EXIT_BAD_INPUT = 2
@@ -76,11 +81,13 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise UsageError('run: --resume continues a campaign as planned; do not give --conf with it')
         manifest = campaign.load_manifest(Path(args.resume) if args.resume else Path(args.out))
         campaign.mode_spec(manifest.mode)
+        check_output_folder(manifest.root, '--resume')
         backend = make_backend(args.workers, args.scheduler)
     else:
         if not args.conf:
             raise UsageError('run: give --conf NAME|FILE ... (or all), or --resume')
         campaign.mode_spec(args.mode)
+        check_output_folder(args.out)
         backend = make_backend(args.workers, args.scheduler)  # before any folder is made: a bad address leaves none
         try:
             manifest = campaign.plan_campaign(Path(args.out), args.conf, args.maps, args.runs, args.mode,
@@ -120,6 +127,8 @@ def cmd_extract(args: argparse.Namespace) -> int:
         return _extract_legacy(args)
     if not args.data:
         raise UsageError('extract: give one or more data folders, or --legacy [ARCHIVE]')
+    if args.out:
+        check_output_file(args.out, allow_folder=True)
     records = []
     for folder in args.data:
         records.extend(extract.read_campaign_results(Path(folder)))
@@ -136,6 +145,7 @@ def _extract_legacy(args: argparse.Namespace) -> int:
     warnings: List[str] = []
     if not source.exists():
         raise UsageError(f'{source}: no such file or folder')
+    check_output_folder(args.out or '.')
     from tqdm import tqdm
     with tqdm(desc='navigation logs', unit=' logs', file=sys.stderr, disable=args.quiet, leave=False) as bar:
         records = extract.read_legacy_logs(source, warnings.append, on_log=lambda name: bar.update())
@@ -202,8 +212,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     inputs = args.inputs or [str(p) for p in paths.legacy_csvs()]
     if not inputs:
         raise UsageError('analyze: give one or more results CSVs (no 2022 CSVs found beside the workspace)')
+    out = check_output_folder(args.out) if args.out else Path(f'analysis-{_timestamp()}')
     data = _load_tables(inputs)
-    out = Path(args.out) if args.out else Path(f'analysis-{_timestamp()}')
     path = report.analysis_report(data, inputs, out)
     stats = analyze.summary(data)
     print(f'{stats.rows} rows, {stats.analysed} analysed, {stats.successful_without_baseline} successful '
@@ -219,9 +229,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
     baseline = args.baseline or [str(p) for p in paths.legacy_csvs()]
     if not baseline:
         raise UsageError('compare: no baseline CSVs (give --baseline, the 2022 CSVs were not found)')
+    out = check_output_folder(args.out) if args.out else Path(f'comparison-{_timestamp()}')
     new = _load_tables(args.inputs)
     old = _load_tables(baseline)
-    out = Path(args.out) if args.out else Path(f'comparison-{_timestamp()}')
     path = compare.comparison_report(new, old, args.inputs, baseline, out, baseline_type=args.baseline_type)
     print(f'report -> {path}')
     return 0
@@ -230,19 +240,21 @@ def cmd_compare(args: argparse.Namespace) -> int:
 # ------------------------------------------------------------------------------------------------ parser
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='uav4pe-experiments', description=__doc__.split('\n')[0])
+    parser = OneLineErrorParser(prog='uav4pe-experiments', description=__doc__.split('\n')[0])
     sub = parser.add_subparsers(dest='command', required=True)
 
     p = sub.add_parser('run', help='run configurations x maps x runs (local pool or Dask), resumable')
     p.add_argument('--conf', nargs='+', metavar='NAME|FILE', help="shipped configuration names, YAML/INI files, "
                    "or 'all' (every shipped configuration)")
     p.add_argument('--maps', nargs='+', default=['all'], help="map names or 'all' (default: the four maps)")
-    p.add_argument('--runs', type=int, default=12, help='repetitions per configuration and map (default 12)')
+    p.add_argument('--runs', type=positive_int, default=12,
+                   help='repetitions per configuration and map (default 12)')
     p.add_argument('--mode', default='sim', help='sim (headless simulator, default), ros-sim or emulation')
-    p.add_argument('--max-run-time', type=float, metavar='S',
+    p.add_argument('--max-run-time', type=positive_seconds, metavar='S',
                    help="seconds of mission time per run (default: each configuration's longest max_run_time_s)")
-    p.add_argument('--seed', type=int, default=0, help='base seed; run seeds derive from (seed, conf, map, run)')
-    p.add_argument('--workers', type=int, help='local worker processes (default: the number of CPUs)')
+    p.add_argument('--seed', type=non_negative_int, default=0,
+                   help='base seed, >= 0; run seeds derive from (seed, conf, map, run)')
+    p.add_argument('--workers', type=positive_int, help='local worker processes (default: the number of CPUs)')
     p.add_argument('--scheduler', metavar='tcp://HOST:PORT', help='run on this Dask distributed scheduler')
     p.add_argument('--out', default='data', help='data root (default ./data): <out>/<type>/<conf>/Exp-<time>/')
     p.add_argument('--resume', nargs='?', const='', metavar='MANIFEST',
@@ -287,8 +299,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (InputError, UsageError) as exc:
+    except (InputError, UsageError, OutputPathError) as exc:
         _stderr(f'uav4pe-experiments {args.command}: error: {exc}')
+        return EXIT_BAD_INPUT
+    except OSError as exc:  # a file or folder that went away or filled up while the command ran
+        where = exc.filename or ''
+        _stderr(f'uav4pe-experiments {args.command}: error: {where}{": " if where else ""}{exc.strerror or exc}')
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         _stderr(f'uav4pe-experiments {args.command}: interrupted')

@@ -247,13 +247,48 @@ def read_campaign_results(data_dir: Path) -> Iterator[RunRecord]:
         try:
             document = json.loads(path.read_text(encoding='utf-8'))
             row = document['csv_row']
-            yield RunRecord(**{name: row[name] for name in CSV_COLUMNS})
+            record = RunRecord(**{name: row[name] for name in CSV_COLUMNS})
+        except OSError as exc:
+            raise ExtractError(f'{path}: cannot read the result file: {exc.strerror}')
+        except UnicodeDecodeError:
+            raise ExtractError(f'{path}: not a result file (not UTF-8 text)')
         except json.JSONDecodeError as exc:
             raise ExtractError(f'{path}:{exc.lineno}: invalid JSON: {exc.msg}')
         except (KeyError, TypeError) as exc:
             raise ExtractError(f'{path}: result file lacks csv_row key {exc}')
+        problem = _record_problem(record)
+        if problem:
+            raise ExtractError(f'{path}: csv_row {problem}')
+        yield record
     if not found:
         raise ExtractError(f'{data_dir}: not a campaign data folder (no *{RESULT_SUFFIX} files below it)')
+
+
+def _record_problem(record: RunRecord) -> str:
+    """What is wrong with the types or values of a result's csv_row ('' when nothing), so that garbage never
+    reaches the CSV."""
+    def is_int(value):
+        return isinstance(value, int) and not isinstance(value, bool)
+    for name in ('type', 'conf', 'expFolder', 'map'):
+        value = getattr(record, name)
+        if not isinstance(value, str) or not value or any(c in value for c in '\t\n\r'):
+            return f'key {name!r}: expected a non-empty one-line text, got {value!r}'
+    for name in ('expNumber', 'takeoffsCount', 'actionsTotal'):
+        value = getattr(record, name)
+        if not is_int(value) or value < 0:
+            return f'key {name!r}: expected an integer >= 0, got {value!r}'
+    if record.targetFound not in (0, 1) or isinstance(record.targetFound, bool):
+        return f'key \'targetFound\': expected 0 or 1, got {record.targetFound!r}'
+    area = record.exploredArea
+    if isinstance(area, bool) or not isinstance(area, (int, float)) or not 0 <= area <= 100:
+        return f'key \'exploredArea\': expected a percentage 0..100, got {area!r}'
+    counts, sequence = record.actionsCount, record.actionSequence
+    if not isinstance(counts, list) or len(counts) != len(ACTION_PREFIXES) or not all(is_int(c) for c in counts):
+        return f'key \'actionsCount\': expected {len(ACTION_PREFIXES)} integers, got {counts!r}'
+    if not isinstance(sequence, list) or not all(a is None or (is_int(a) and 0 <= a < len(ACTION_PREFIXES))
+                                                 for a in sequence):
+        return f'key \'actionSequence\': expected a list of action codes 0..4, got {str(sequence)[:80]}'
+    return ''
 
 
 # ----------------------------------------------------------------------------------------------- CSV I/O

@@ -28,7 +28,10 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import yaml
 
+from uav4pe_environments.output_paths import check_output_file
+
 from uav4pe_experiments import backends, campaign
+from uav4pe_experiments.arguments import non_negative_int, positive_int, positive_seconds
 from uav4pe_experiments.campaign import CampaignError
 from uav4pe_experiments.files import write_text
 
@@ -121,6 +124,25 @@ def _sampler(name: str, seed: int):
     raise CampaignError(f'--sampler {name!r}: expected one of {", ".join(SAMPLERS)}')
 
 
+SQLITE_HEADER = b'SQLite format 3\x00'
+
+
+def _check_study_db(path: Path) -> None:
+    """An existing study file must be an SQLite database (Optuna would otherwise fail deep inside SQLAlchemy)."""
+    if not path.exists():
+        return
+    if not path.is_file():
+        raise CampaignError(f'--study-db {path}: is not a file')
+    try:
+        with open(path, 'rb') as handle:
+            header = handle.read(len(SQLITE_HEADER))
+    except OSError as exc:
+        raise CampaignError(f'--study-db {path}: cannot read it: {exc.strerror}')
+    if header and header != SQLITE_HEADER:
+        raise CampaignError(f'--study-db {path}: not an SQLite database (give a new file name, or the study file '
+                            f'an earlier search wrote)')
+
+
 def run_search(settings: SearchSettings, make_backend: Callable[[], Any],
                on_trial: Callable[[int, int, float, Optional[float]], None] = lambda *a: None,
                now: Callable[[], datetime.datetime] = datetime.datetime.now):
@@ -135,10 +157,15 @@ def run_search(settings: SearchSettings, make_backend: Callable[[], Any],
     base_config, _ = campaign.resolve_conf(settings.base_conf)
     maps = campaign.resolve_maps(settings.maps)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    _check_study_db(settings.study_db)
     settings.study_db.parent.mkdir(parents=True, exist_ok=True)
-    study = optuna.create_study(storage=f'sqlite:///{settings.study_db}', study_name=settings.study_name,
-                                direction='maximize', load_if_exists=True,
-                                sampler=_sampler(settings.sampler, settings.seed))
+    try:
+        study = optuna.create_study(storage=f'sqlite:///{settings.study_db}', study_name=settings.study_name,
+                                    direction='maximize', load_if_exists=True,
+                                    sampler=_sampler(settings.sampler, settings.seed))
+    except Exception as exc:  # SQLAlchemy and Optuna errors of a database that is not a study (or is damaged)
+        raise CampaignError(f'{settings.study_db}: cannot open it as an Optuna study: '
+                            f'{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}')
     recorded = study.user_attrs.get('setup')
     setup = {'base_conf': base_config.name, 'maps': maps, 'runs': settings.runs, 'objective': settings.objective,
              'seed': settings.seed, 'max_run_time_s': settings.max_run_time_s}
@@ -168,8 +195,9 @@ def run_search(settings: SearchSettings, make_backend: Callable[[], Any],
             conf_path = write_config(config_document(base_config, name, discount, rewards,
                                                      f'search trial {trial.number} from {base_config.name}'),
                                      trial_dir / f'{name}.yaml')
-            manifest = campaign.plan_campaign(trial_dir, [str(conf_path)], maps, settings.runs, settings.mode, settings.seed,
-                                              settings.max_run_time_s, now(), seed_name=settings.study_name)
+            manifest = campaign.plan_campaign(trial_dir, [str(conf_path)], maps, settings.runs, settings.mode,
+                                              settings.seed, settings.max_run_time_s, now(),
+                                              seed_name=settings.study_name)
             progress = campaign.run_campaign(manifest, backend, close_when_done=False)
             if progress.failed:
                 study.tell(trial, state=TrialState.FAIL)
@@ -202,18 +230,20 @@ def add_search_parser(sub) -> None:
     p = sub.add_parser('search', help='tune rewards and discount with Optuna; writes the best configuration')
     p.add_argument('--base', default='conf7.1', help='configuration to start from (name or file; default conf7.1)')
     p.add_argument('--maps', nargs='+', default=['all'], help="maps to evaluate on (default all)")
-    p.add_argument('--runs', type=int, default=2, help='runs per map and trial (default 2)')
-    p.add_argument('--trials', type=int, default=30, help='completed trials the study should hold (default 30)')
+    p.add_argument('--runs', type=positive_int, default=2, help='runs per map and trial (default 2)')
+    p.add_argument('--trials', type=positive_int, default=30,
+                   help='completed trials the study should hold (default 30)')
     p.add_argument('--objective', default='explored_ratio', choices=OBJECTIVES)
     p.add_argument('--sampler', default='tpe', choices=SAMPLERS, help='Optuna sampler (TPE or genetic NSGA-II)')
     p.add_argument('--study-db', default='search/study.db', help='SQLite file of the study (default search/study.db)')
     p.add_argument('--study-name', default='uav4pe-search')
     p.add_argument('--name', default='conf-search-best', help='name of the best configuration')
     p.add_argument('--out', help='best configuration YAML (default: <name>.yaml beside the study)')
-    p.add_argument('--max-run-time', type=float, metavar='S', help='mission seconds per run (default: the base '
-                   "configuration's longest)")
-    p.add_argument('--seed', type=int, default=0, help='sampler seed and base seed of every trial campaign')
-    p.add_argument('--workers', type=int, help='local worker processes (default: the number of CPUs)')
+    p.add_argument('--max-run-time', type=positive_seconds, metavar='S',
+                   help="mission seconds per run (default: the base configuration's longest)")
+    p.add_argument('--seed', type=non_negative_int, default=0,
+                   help='sampler seed and base seed of every trial campaign')
+    p.add_argument('--workers', type=positive_int, help='local worker processes (default: the number of CPUs)')
     p.add_argument('--scheduler', metavar='tcp://HOST:PORT', help='run the trials on this Dask scheduler')
     p.add_argument('--mode', default='sim', help='how trials run (as for run; default sim)')
     p.add_argument('--quiet', action='store_true')
@@ -223,7 +253,9 @@ def add_search_parser(sub) -> None:
 def cmd_search(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    study_db = Path(args.study_db)
+    study_db = check_output_file(args.study_db, '--study-db')
+    if args.out:
+        check_output_file(args.out)
     settings = SearchSettings(
         base_conf=args.base, maps=args.maps, runs=args.runs, trials=args.trials, objective=args.objective,
         study_db=study_db, study_name=args.study_name, work_dir=study_db.parent / f'{args.study_name}-trials',

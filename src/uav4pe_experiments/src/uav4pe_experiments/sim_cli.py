@@ -9,54 +9,28 @@ in uav4pe_navigation.metrics) and prints a short summary. Bad input: one line on
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from typing import List, Optional
 
 from uav4pe_environments.maps import MapError
+from uav4pe_environments.output_paths import OutputPathError, check_output_folder
 from uav4pe_navigation.config import ConfigError as NavigationConfigError
 
+from uav4pe_experiments.arguments import OneLineErrorParser, non_negative_int, positive_seconds
 from uav4pe_experiments.simulator import SimulationError, run_mission
 
 
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError("expected a non-negative integer, got %r" % text) from None
-    if value < 0:
-        raise argparse.ArgumentTypeError("must be >= 0, got %d" % value)
-    return value
-
-
-def _positive_seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError("expected a number of seconds, got %r" % text) from None
-    if not (value > 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError("must be a positive number of seconds, got %s" % text)
-    return value
-
-
-class _OneLineErrorParser(argparse.ArgumentParser):
-    """Usage errors as a single line on stderr (exit status 2), like every other bad input."""
-
-    def error(self, message):
-        self.exit(2, "%s: error: %s\n" % (self.prog, message))
-
-
 def build_parser() -> argparse.ArgumentParser:
-    parser = _OneLineErrorParser(prog="uav4pe-sim", description=__doc__.split("\n\n")[0])
+    parser = OneLineErrorParser(prog="uav4pe-sim", description=__doc__.split("\n\n")[0])
     parser.add_argument("--conf", default="conf7.1", help="mission configuration name or YAML file (conf7.1)")
     parser.add_argument("--map", default="map-16A", help="map name or .map file (map-16A)")
-    parser.add_argument("--seed", type=_non_negative_int, default=0, help="random seed (0)")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="random seed (0)")
     parser.add_argument("--out", default="sim_runs", help="output folder (sim_runs)")
-    parser.add_argument("--max-run-time", type=_positive_seconds, default=None,
+    parser.add_argument("--max-run-time", type=positive_seconds, default=None,
                         help="run length in simulated seconds (default: the configuration's)")
     parser.add_argument("--navigation", default="navigation",
                         help="navigation settings preset or YAML file (navigation; navigation_as_run = 2022)")
-    parser.add_argument("--decision-period", type=_positive_seconds, default=10.0,
+    parser.add_argument("--decision-period", type=positive_seconds, default=10.0,
                         help="simulated seconds between planner decisions (10)")
     parser.add_argument("--vision", action="store_true",
                         help="run the emulated camera and the vision detector in the loop; the camera finds the target")
@@ -66,11 +40,15 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        check_output_folder(args.out)
         result = run_mission(conf=args.conf, map_name=args.map, seed=args.seed, out_dir=args.out,
                              max_run_time_s=args.max_run_time, navigation=args.navigation,
                              decision_period_s=args.decision_period, vision=args.vision)
-    except (SimulationError, MapError, NavigationConfigError, ValueError, OSError) as err:
+    except (SimulationError, MapError, NavigationConfigError, OutputPathError, ValueError) as err:
         print("uav4pe-sim: error: %s" % err, file=sys.stderr)
+        return 2
+    except OSError as err:
+        print("uav4pe-sim: error: %s: %s" % (err.filename or args.out, err.strerror or err), file=sys.stderr)
         return 2
     print(result.summary())
     print("wall %.3f s (planner %.3f, navigation %.3f, dynamics %.3f); files: %s/%s and %s"

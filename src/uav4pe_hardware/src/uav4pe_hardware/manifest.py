@@ -69,6 +69,8 @@ def _read_yaml(path: pathlib.Path) -> Any:
             return yaml.safe_load(handle)
     except OSError as exc:
         raise ManifestError("%s: cannot read: %s" % (path, exc.strerror)) from None
+    except UnicodeDecodeError:
+        raise ManifestError("%s: not a manifest (not UTF-8 text)" % path) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = ":%d" % (mark.line + 1) if mark is not None else ""

@@ -18,6 +18,9 @@ arguments or when no link could be opened. With --mocap-topic it subscribes to a
 capture during the check; --no-mocap skips that check (emulation only: the report then says so and still
 refuses the flight unless --allow-no-mocap is given too).
 
+With --mocap-topic a ROS master must be running: the command waits for it at most --master-timeout seconds (5 by
+default) and then gives up with exit 2 and a message saying so. --out is checked before the link is opened.
+
 The checks themselves (`evaluate`) are a pure function of a telemetry snapshot and the mocap statistics.
 """
 import argparse
@@ -30,6 +33,8 @@ import threading
 import time
 from dataclasses import asdict, dataclass, field, replace
 from typing import Callable, Deque, List, Optional, Tuple
+
+from uav4pe_environments.output_paths import OutputPathError, check_output_file
 
 from uav4pe_hardware.manifest import ManifestError, PreflightThresholds, load_manifest
 from uav4pe_hardware.mavlink_link import HeartbeatTimeoutError, LinkConfig, LinkError, MavlinkLink, Telemetry
@@ -196,6 +201,31 @@ def _subscribe_mocap(topic: str, monitor: MocapMonitor, link: Optional[MavlinkLi
     return rospy.Subscriber(topic, PoseStamped, on_pose, queue_size=10)
 
 
+def wait_for_master(timeout_s: float, clock: Callable[[], float] = time.monotonic) -> None:
+    """Return once the ROS master answers; ConnectionError naming its URI after ``timeout_s`` seconds."""
+    import socket
+
+    import rosgraph
+    uri = rosgraph.get_master_uri()
+    master = rosgraph.Master("/uav4pe_preflight_probe", master_uri=uri)
+    deadline = clock() + timeout_s
+    saved = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(max(0.1, min(1.0, timeout_s)))  # an unreachable host must not block past the deadline
+    try:
+        while True:
+            try:
+                master.getPid()
+                return
+            except Exception:  # refused, timed out or not yet serving: all mean "no master yet"
+                if clock() >= deadline:
+                    raise ConnectionError("no ROS master at %s after %.1f s (--mocap-topic needs one): start roscore "
+                                          "or the motion-capture bridge, check ROS_MASTER_URI, or raise "
+                                          "--master-timeout" % (uri, timeout_s)) from None
+                time.sleep(0.1)
+    finally:
+        socket.setdefaulttimeout(saved)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="uav4pe-preflight", description="Check a live autopilot link before "
                                      "flight; exit 0 only when cleared.")
@@ -211,9 +241,15 @@ def main(argv=None) -> int:
     parser.add_argument("--heartbeat-timeout", type=float, default=5.0)
     parser.add_argument("--start-x", type=float, default=0.0, help="start cell x, ENU m (default 0)")
     parser.add_argument("--start-y", type=float, default=0.0, help="start cell y, ENU m (default 0)")
+    parser.add_argument("--master-timeout", type=float, default=5.0,
+                        help="seconds to wait for the ROS master with --mocap-topic (default 5)")
     parser.add_argument("--out", default="", help="also write the report as JSON here")
     args = parser.parse_args(argv)
     try:
+        if args.out:
+            check_output_file(args.out)
+        if not (args.master_timeout > 0 and math.isfinite(args.master_timeout)):
+            raise ValueError("--master-timeout must be a positive number of seconds, got %r" % args.master_timeout)
         manifest = load_manifest(args.manifest or None)
         thresholds = manifest.preflight
         if args.min_battery is not None:
@@ -226,11 +262,13 @@ def main(argv=None) -> int:
             thresholds = replace(thresholds, sample_s=args.sample_s)
         if not args.mocap_topic and not args.no_mocap:
             raise ValueError("give --mocap-topic TOPIC, or --no-mocap for a vehicle without motion capture")
+        if args.mocap_topic:
+            wait_for_master(args.master_timeout)
         config = PreflightConfig(thresholds, (args.start_x, args.start_y), require_mocap=not args.allow_no_mocap,
                                  heartbeat_timeout_s=args.heartbeat_timeout)
         link = MavlinkLink(LinkConfig(url=args.fcu_url or manifest.fcu_url, failsafe_land_on_link_loss=False))
         link.open()
-    except (ManifestError, ValueError, ConnectionError, OSError) as exc:
+    except (ManifestError, OutputPathError, ValueError, ConnectionError, OSError) as exc:
         print("uav4pe-preflight: error: %s" % exc, file=sys.stderr)
         return 2
     try:
