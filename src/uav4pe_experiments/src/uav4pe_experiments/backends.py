@@ -32,7 +32,8 @@ class LocalBackend:
         self._futures = concurrent.futures
         self._pool = None
         if self.workers > 1:
-            self._pool = concurrent.futures.ProcessPoolExecutor(self.workers, initializer=campaign.ignore_sigint)
+            self._pool = concurrent.futures.ProcessPoolExecutor(self.workers, initializer=campaign.init_pool_worker,
+                                                                initargs=(os.getpid(),))
 
     @property
     def window(self) -> int:

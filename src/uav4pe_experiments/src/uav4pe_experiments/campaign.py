@@ -20,6 +20,11 @@ Guarantees:
   (Ctrl-C, kill) ``--resume`` ends with every run present exactly once. A run executed twice (a Dask task retried
   after its worker died) writes identical bytes to the same file.
 * **Flat memory**: runs are generated lazily and submitted through a bounded window; only counters are kept.
+* **One runner per campaign**: while a campaign runs, ``campaign-<stamp>.json.lock`` beside its manifest is locked
+  (``flock``, released by the kernel however the holder ends); a second ``run --resume`` of it refuses with a
+  message naming the holder's process, host and start time.
+* **No orphans**: local pool workers die with the campaign process, even when it is SIGKILLed (Linux's
+  parent-death signal; elsewhere a thread in each worker watches its parent).
 
 Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``ros-sim`` (the ROS
 nodes with the uavasr-style emulator, ``uav4pe_experiments.sim_runner``) and ``emulation`` (the ROS nodes with the
@@ -217,6 +222,90 @@ def execute_run(spec: RunSpec) -> RunPayload:
 def ignore_sigint() -> None:
     """Pool workers leave Ctrl-C to the parent, which cancels the campaign cleanly."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def init_pool_worker(parent_pid: int) -> None:
+    """Pool worker start-up: leave Ctrl-C to the parent, and die with the parent even when it is SIGKILLed (no
+    orphan keeps computing runs nobody will store): the kernel's parent-death signal where there is one (Linux),
+    else a thread that watches the parent."""
+    ignore_sigint()
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        armed = libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        armed = False
+    if os.getppid() != parent_pid:  # the parent died before the signal was armed
+        os._exit(1)
+    if not armed:
+        import threading
+
+        def watch_parent():
+            while os.getppid() == parent_pid:
+                time.sleep(0.5)
+            os._exit(1)
+        threading.Thread(target=watch_parent, name='uav4pe-parent-watch', daemon=True).start()
+
+
+class CampaignLock:
+    """An exclusive lock on a campaign (``<manifest>.lock`` beside its manifest), held while its runs execute, so
+    that two ``run --resume`` of one campaign never run the same runs side by side.
+
+    ``flock`` on the file: the kernel releases it when the holder exits, even on SIGKILL, so a lock is never stale.
+    The file names the holder (process, host, start time, command) for the message the second process shows.
+    """
+
+    def __init__(self, manifest_path: Path):
+        self.manifest_path = Path(manifest_path)
+        self.path = self.manifest_path.with_name(self.manifest_path.name + '.lock')
+        self._handle = None
+
+    def acquire(self) -> 'CampaignLock':
+        import fcntl
+        import socket
+        import sys
+        while True:
+            handle = open(self.path, 'a+', encoding='utf-8')
+            try:
+                fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                handle.seek(0)
+                holder = handle.read().strip() or 'another process'
+                handle.close()
+                raise CampaignError(f'{self.manifest_path}: this campaign is being run by {holder}; wait for it to '
+                                    f'finish or stop it (lock {self.path})')
+            try:  # a holder that released and removed the file meanwhile: lock the new file instead
+                same = os.stat(self.path).st_ino == os.fstat(handle.fileno()).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            handle.close()
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f'pid {os.getpid()} on {socket.gethostname()} since '
+                     f'{datetime.datetime.now().isoformat(timespec="seconds")} ({" ".join(sys.argv)[:200]})\n')
+        handle.flush()
+        self._handle = handle
+        return self
+
+    def release(self) -> None:
+        if self._handle is not None:
+            try:
+                self.path.unlink()  # while still holding the lock (see acquire)
+            except FileNotFoundError:
+                pass
+            self._handle.close()
+            self._handle = None
+
+    def __enter__(self) -> 'CampaignLock':
+        return self.acquire()
+
+    def __exit__(self, *exc) -> None:
+        self.release()
 
 
 # ------------------------------------------------------------------------------------------------ files
@@ -481,7 +570,7 @@ class CampaignProgress:
 def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignProgress], None] = lambda p: None,
                  clock: Callable[[], float] = time.monotonic, should_stop: Callable[[], bool] = lambda: False,
                  wall_clock: Callable[[], datetime.datetime] = datetime.datetime.now,
-                 close_when_done: bool = True) -> CampaignProgress:
+                 close_when_done: bool = True, lock: bool = True) -> CampaignProgress:
     """Run every run of the manifest that has no result yet; returns the counters.
 
     The backend is closed at the end unless ``close_when_done`` is false (a search reuses it across trials); on
@@ -489,7 +578,24 @@ def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignPro
 
     A run that raises is recorded in ``errors`` (and an ``_error.txt`` beside where its result would be) and
     left without a result, so ``--resume`` tries it again; the other runs go on.
+
+    The campaign is locked (:class:`CampaignLock`) while it runs: a second process refuses with a CampaignError
+    naming the holder (the backend is then closed, nothing is run or written). ``lock=False``: the caller
+    already holds the campaign's lock.
     """
+    try:
+        held = CampaignLock(manifest.path).acquire() if lock else None
+    except BaseException:
+        backend.close(cancel=True)
+        raise
+    try:
+        return _run_locked(manifest, backend, on_progress, clock, should_stop, wall_clock, close_when_done)
+    finally:
+        if held is not None:
+            held.release()
+
+
+def _run_locked(manifest, backend, on_progress, clock, should_stop, wall_clock, close_when_done) -> CampaignProgress:
     root = manifest.root
     _remove_stale_temporaries(manifest)
     progress = CampaignProgress(total=manifest.total_runs, started_s=clock())

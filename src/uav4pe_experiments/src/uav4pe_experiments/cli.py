@@ -95,18 +95,26 @@ def cmd_run(args: argparse.Namespace) -> int:
         except BaseException:
             backend.close(cancel=True)
             raise
-    print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
-          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}',
-          file=sys.stderr)
-    update, close = progress_printer(args.quiet, 'runs')
     try:
-        progress = campaign.run_campaign(manifest, backend, update)
-    except KeyboardInterrupt:
+        lock = campaign.CampaignLock(manifest.path).acquire()  # a second process on this campaign stops here
+    except BaseException:
+        backend.close(cancel=True)
+        raise
+    try:
+        print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
+              f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}',
+              file=sys.stderr)
+        update, close = progress_printer(args.quiet, 'runs')
+        try:
+            progress = campaign.run_campaign(manifest, backend, update, lock=False)
+        except KeyboardInterrupt:
+            close()
+            _stderr(f'interrupted; results so far are kept. Continue with: uav4pe-experiments run --resume '
+                    f'{manifest.path}')
+            return 130
         close()
-        _stderr(f'interrupted; results so far are kept. Continue with: uav4pe-experiments run --resume '
-                f'{manifest.path}')
-        return 130
-    close()
+    finally:
+        lock.release()
     now_part = f'{progress.done} run now in {progress.elapsed_s:.1f} s'
     if progress.done and progress.elapsed_s > 0:
         now_part += f', {progress.done / progress.elapsed_s:.2f} runs/s'
