@@ -25,6 +25,23 @@ class ImageFormatError(ValueError):
     """A message whose pixels cannot be used; the text says why."""
 
 
+def check_image(image, where: str, mono_ok: bool = False) -> np.ndarray:
+    """``image`` if it is a non-empty rgb8 array (H, W, 3) of uint8 (or mono8 (H, W) with ``mono_ok``), else a
+    ValueError that names ``where``, the expected shape and dtype, and what came instead (``None`` is what
+    ``cv2.imread`` returns for a file it cannot read)."""
+    expected = "an rgb8 image: numpy uint8 array (H, W, 3)" + (" or mono8 (H, W)" if mono_ok else "")
+    if not isinstance(image, np.ndarray):
+        hint = " (cv2.imread returns None for a file it cannot read)" if image is None else ""
+        raise ValueError("%s: expected %s, got %s%s" % (where, expected, type(image).__name__, hint))
+    shape_ok = (image.ndim == 3 and image.shape[2] == 3) or (mono_ok and image.ndim == 2)
+    if not shape_ok or image.dtype != np.uint8:
+        raise ValueError("%s: expected %s, got %s array of shape %s" % (where, expected, image.dtype,
+                                                                       tuple(image.shape)))
+    if image.shape[0] == 0 or image.shape[1] == 0:
+        raise ValueError("%s: expected %s, got an empty image of shape %s" % (where, expected, tuple(image.shape)))
+    return image
+
+
 def image_from_raw(encoding: str, height: int, width: int, step: int, data: bytes) -> np.ndarray:
     """The pixels of a sensor_msgs/Image as an rgb8 array (height, width, 3); a copy, never a view of `data`."""
     if encoding not in _ENCODINGS:

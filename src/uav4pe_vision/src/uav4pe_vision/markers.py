@@ -14,6 +14,8 @@ import cv2
 import numpy as np
 
 from uav4pe_environments.camera_model import CameraPose, PinholeCamera, pixels_to_ground
+from uav4pe_environments.geometry import world_to_cell
+from uav4pe_vision.image_codec import check_image
 
 if not hasattr(cv2, "aruco") or not hasattr(cv2.aruco, "ArucoDetector"):
     raise ImportError("uav4pe_vision needs OpenCV >= 4.7 with the aruco module (cv2.aruco.ArucoDetector); found "
@@ -99,9 +101,7 @@ class MarkerDetector:
         self._detector = cv2.aruco.ArucoDetector(dictionary, parameters)
 
     def detect(self, image: np.ndarray) -> List[MarkerDetection]:
-        if image.dtype != np.uint8 or not (image.ndim == 2 or (image.ndim == 3 and image.shape[2] == 3)):
-            raise ValueError("MarkerDetector.detect: expected rgb8 (H, W, 3) or mono8 (H, W) uint8, got %s %r"
-                             % (image.dtype, image.shape))
+        check_image(image, "MarkerDetector.detect", mono_ok=True)
         grey = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
         corners, ids, _rejected = self._detector.detectMarkers(grey)
         if ids is None:
@@ -113,8 +113,6 @@ class MarkerDetector:
 def locate_marker(detection: MarkerDetection, camera: PinholeCamera, pose: CameraPose, ground_z_m: float = 0.0,
                   cell_size_m: float = 0.25, start_cell: Tuple[int, int] = (8, 8)) -> Optional[MarkerFix]:
     """The detection cast onto the ground plane, or None when a corner's ray misses the ground."""
-    from uav4pe_environments.geometry import world_to_cell
-
     ground = pixels_to_ground(camera, pose, detection.corners_px, ground_z_m)
     if not np.all(np.isfinite(ground)):
         return None

@@ -10,6 +10,7 @@ import cv2
 import numpy as np
 
 from uav4pe_environments.camera_model import CameraPose, PinholeCamera
+from uav4pe_vision.image_codec import check_image
 from uav4pe_vision.markers import (MarkerConfig, MarkerDetection, MarkerDetector, MarkerFix, locate_marker,
                                    plausible_size)
 from uav4pe_vision.surface import SurfaceConfig, SurfaceObservation, SurfaceType, classify_surface
@@ -45,6 +46,7 @@ class VisionPipeline:
         self._detector = MarkerDetector(config.markers)
 
     def process(self, image_rgb: np.ndarray, pose: Optional[CameraPose] = None) -> VisionResult:
+        check_image(image_rgb, "VisionPipeline.process")
         if image_rgb.shape[:2] != (self.camera.height_px, self.camera.width_px):
             raise ValueError("VisionPipeline: image is %dx%d but the camera model is %dx%d"
                              % (image_rgb.shape[1], image_rgb.shape[0], self.camera.width_px, self.camera.height_px))

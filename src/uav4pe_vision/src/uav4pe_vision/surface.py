@@ -27,6 +27,8 @@ from typing import Tuple
 import cv2
 import numpy as np
 
+from uav4pe_vision.image_codec import check_image
+
 
 class SurfaceType(enum.IntEnum):
     """Surface classes, numbered as the map cell codes (and the original vision node's surface_type Int8)."""
@@ -115,9 +117,7 @@ def roi_box(width_px: int, height_px: int, roi_fraction: float) -> Tuple[int, in
 
 def classify_surface(image_rgb: np.ndarray, config: SurfaceConfig = SurfaceConfig()) -> SurfaceObservation:
     """Classify the ground in an rgb8 image (height, width, 3)."""
-    if image_rgb.ndim != 3 or image_rgb.shape[2] != 3 or image_rgb.dtype != np.uint8:
-        raise ValueError("classify_surface: expected an rgb8 image (H, W, 3) uint8, got %s %r"
-                         % (image_rgb.dtype, image_rgb.shape))
+    check_image(image_rgb, "classify_surface")
     height, width = image_rgb.shape[:2]
     if width >= 64 and height >= 64:
         small = cv2.resize(image_rgb, (width // 2, height // 2), interpolation=cv2.INTER_AREA)
