@@ -19,11 +19,19 @@ def _results(root):
     return documents
 
 
+# Closing the cluster waits for its worker processes to end; on a loaded machine (load above 10 on 2 cores)
+# distributed's default timeout ran out in the teardown, so it gets as long as a test may take.
+CLUSTER_TIMEOUT_S = 300
+
+
 @pytest.fixture(scope='module')
 def cluster():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  host='127.0.0.1', silence_logs=40) as local_cluster:
+    local_cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                             dashboard_address=None, host='127.0.0.1', silence_logs=40)
+    try:
         yield local_cluster
+    finally:
+        local_cluster.close(timeout=CLUSTER_TIMEOUT_S)
 
 
 def _plan(root):

@@ -144,6 +144,23 @@ def _wait_for(condition, timeout_s, what):
     pytest.fail(f'timed out waiting for {what}')
 
 
+def _signal_after_results(proc, out, count, stop_signal, timeout_s):
+    """Send ``stop_signal`` to the campaign's process group once ``count`` results exist, while runs are still to
+    do however loaded the machine is: the group is stopped (SIGSTOP) while the results are counted, so it can only
+    progress during the short gaps between two looks, never between the count and the signal."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        os.killpg(proc.pid, signal.SIGSTOP)
+        present = len(list(out.rglob('*_result.json')))
+        if present >= count:
+            os.killpg(proc.pid, stop_signal)  # delivered when the group continues (SIGKILL: at once)
+            os.killpg(proc.pid, signal.SIGCONT)
+            return present
+        os.killpg(proc.pid, signal.SIGCONT)
+        time.sleep(0.05)
+    pytest.fail(f'timed out waiting for {count} results')
+
+
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGKILL])
 def test_cli_run_interrupted_then_resumed(tmp_path, stop_signal):
     """Ctrl-C (SIGINT to the process group, as a terminal sends it) or kill -9; --resume completes the set."""
@@ -153,9 +170,9 @@ def test_cli_run_interrupted_then_resumed(tmp_path, stop_signal):
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     try:
-        _wait_for(lambda: len(list(out.rglob('*_result.json'))) >= 2, 60, 'two results')
-        os.killpg(proc.pid, stop_signal)
-        _, err = proc.communicate(timeout=30)
+        at_signal = _signal_after_results(proc, out, 2, stop_signal, 120)
+        assert at_signal < 12, 'every run was done when the signal was sent'
+        _, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)

@@ -25,14 +25,18 @@ def test_planner_started_mid_mission_decides_at_the_next_due_time(rospy_node, sp
     thread = threading.Thread(target=publish_clock, daemon=True)
     thread.start()
     try:
-        spawn(sys.executable, "-m", "uav4pe_mission_planner.planner_node", "__name:=restart_test", "_conf:=conf0",
-              "_state_wait_s:=0.1")
+        planner = spawn(sys.executable, "-m", "uav4pe_mission_planner.planner_node", "__name:=restart_test",
+                        "_conf:=conf0", "_state_wait_s:=0.1")
+        # its start-up line comes once it has read the clock (103.4 s): from then on it plans from that time
+        started = []
+        threading.Thread(target=lambda: started.extend(line for line in planner.stdout
+                                                       if b"one decision every" in line), daemon=True).start()
         deadline = time.monotonic() + 60
-        while sub.get_num_connections() == 0 and time.monotonic() < deadline:  # the planner node is up
+        while not (started and sub.get_num_connections()) and time.monotonic() < deadline:  # up, clock read
             time.sleep(0.05)
-        assert sub.get_num_connections() > 0, "the planner node did not come up"
-        time.sleep(1.0)  # a window in which no decision may come: the next due time is 110 s of sim time
-        assert actions == [], "decided before its due time: %r" % [a.header.stamp.to_sec() for a in actions]
+        assert started and sub.get_num_connections() > 0, "the planner node did not come up"
+        # No decision may come before sim time 110 s (the next due time). Instead of watching an empty window for a
+        # while, the first decision's stamp and number are checked below: one made earlier would come first.
         sim_time["t"] = 110.0
         deadline = time.monotonic() + 60
         while not actions and time.monotonic() < deadline:

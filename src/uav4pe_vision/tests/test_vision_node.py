@@ -133,19 +133,25 @@ def test_malformed_images_are_dropped_with_a_warning_naming_the_topic(rospy_node
            image("rgb8", 256, 192, 768, bytes(1000), None),  # truncated
            image("rgb8", 256, 192, 100, bytes(768 * 192), None),  # step too small
            image("rgb8", 100, 100, 300, bytes(300 * 100), None)]  # not the camera model's size
-    for msg in bad:
+    output = []
+    threading.Thread(target=lambda: output.extend(line.decode(errors="replace") for line in vision.stdout),
+                     daemon=True).start()
+    warning = "dropped a frame on /vt/bad_image: unsupported encoding 'yuv422'"
+
+    def dropped_the_first_bad_frame():  # the node keeps only the newest frame: send it until it was looked at
+        pub.publish(bad[0])
+        return any(warning in line for line in output)
+    wait_until(dropped_the_first_bad_frame, 30, "the warning about the first bad frame")
+    for msg in bad[1:]:
         pub.publish(msg)
-        time.sleep(0.1)
     assert vision.poll() is None
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline and surface.find(lambda m: True) is None:
+
+    def sent_good_and_seen_safe():
         pub.publish(image("rgb8", 256, 192, 768, good.tobytes(), None))
-        time.sleep(0.2)
-    obs = surface.find(lambda m: True)
-    assert obs is not None and obs.surface_type == SurfaceObservation.SAFE
+        return surface.find(lambda m: True)
+    obs = wait_until(sent_good_and_seen_safe, 30, "a surface observation of a good frame")
+    assert obs.surface_type == SurfaceObservation.SAFE  # the bad frames gave none
     assert vision.poll() is None
-    log = stop_and_read(vision)
-    assert "dropped a frame on /vt/bad_image: unsupported encoding 'yuv422'" in log
 
 
 def test_bad_parameters_stop_the_vision_node_with_a_one_line_error(rospy_node, spawn):
