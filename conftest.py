@@ -2,6 +2,8 @@
 process spawner that never leaves a process behind.
 
 Each test session starts its own master (never the fixed 11311), so two test runs can share the machine.
+Hypothesis tests that do not set their own example count follow the profile named by HYPOTHESIS_PROFILE:
+'quick' (the default, for the test command) or 'deep' (HYPOTHESIS_PROFILE=deep ./test.sh ...).
 """
 import os
 import signal
@@ -10,6 +12,11 @@ import subprocess
 import time
 
 import pytest
+from hypothesis import settings
+
+settings.register_profile("quick", max_examples=60, deadline=None)
+settings.register_profile("deep", max_examples=2000, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "quick"))
 
 
 def free_port():

@@ -52,10 +52,11 @@ if [ ! -x .venv/bin/python3 ] || ! .venv/bin/python3 -c 'import rospy' 2>/dev/nu
   /usr/bin/python3 -m venv --system-site-packages .venv
 fi
 req_stamp=.venv/.uav4pe-requirements.sha
-req_sum=$(cat requirements.txt constraints.txt | sha256sum | cut -d' ' -f1)
+req_sum=$(cat requirements.txt requirements-dev.txt constraints.txt | sha256sum | cut -d' ' -f1)
 if [ "$(cat "$req_stamp" 2>/dev/null)" != "$req_sum" ]; then
-  say "venv: installing requirements.txt (constraints: constraints.txt)"
-  .venv/bin/python3 -m pip install -q --disable-pip-version-check -c constraints.txt -r requirements.txt
+  say "venv: installing requirements.txt and requirements-dev.txt (constraints: constraints.txt)"
+  .venv/bin/python3 -m pip install -q --disable-pip-version-check -c constraints.txt -r requirements.txt \
+    -r requirements-dev.txt
   .venv/bin/python3 -c 'import numpy, sys; sys.exit(0 if int(numpy.__version__.split(".")[0]) < 2 else "NumPy 2 entered the venv; check constraints.txt")'
   echo "$req_sum" > "$req_stamp"
 else

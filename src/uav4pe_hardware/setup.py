@@ -3,4 +3,5 @@ from setuptools import setup
 
 from catkin_pkg.python_setup import generate_distutils_setup
 
-setup(**generate_distutils_setup(packages=['uav4pe_hardware'], package_dir={'': 'src'}))
+setup(**generate_distutils_setup(packages=['uav4pe_hardware', 'uav4pe_hardware.px4_emulator'],
+                                 package_dir={'': 'src'}))

@@ -64,11 +64,13 @@ def test_offboard_is_refused_without_a_setpoint_stream_with_clear_errors():
         assert "MAV_CMD_DO_SET_MODE" in str(refused.value)
         assert "Switching to Offboard is currently not available" in str(refused.value)
         assert emulator.state().mode == "AUTO.LOITER"
-        # a stream shorter than 1 s is not enough either
+        # PX4 v1.14's offboardCheck: one recent setpoint is enough for the autopilot ...
         link.set_position_setpoint_enu((0.0, 0.0, 1.0))
-        with pytest.raises(CommandRejectedError, match="TEMPORARILY_REJECTED"):
-            link.set_mode("OFFBOARD")
-        link.request_offboard()  # waits for > 1 s of stream, then succeeds
+        wait_until(lambda: emulator.state().setpoints_received > 0, 2.0, "the first setpoint")
+        link.set_mode("OFFBOARD")
+        assert emulator.state().mode == "OFFBOARD"
+        link.set_mode("AUTO.LOITER")
+        link.request_offboard()  # ... the link still follows the docs' advice: more than 1 s of stream first
         assert emulator.state().mode == "OFFBOARD"
         assert link.stream_duration_s() > 1.0
 
@@ -81,7 +83,7 @@ def test_offboard_flight_goto_land_and_auto_disarm():
         wait_until(lambda: math.dist(emulator.state().position_enu_m, (0.5, -0.25, 1.2)) < 0.05, 10.0, "goto")
         assert link.wait_for(lambda t: math.dist(t.position_enu_m, (0.5, -0.25, 1.2)) < 0.06, 1.0)
         assert link.wait_for(lambda t: abs(t.yaw_enu_rad - math.pi / 2) < 0.01, 1.0)
-        with pytest.raises(CommandRejectedError, match="DENIED.*not landed"):
+        with pytest.raises(CommandRejectedError, match="TEMPORARILY_REJECTED.*not landed"):
             link.disarm()
         link.land()
         assert (emulator.state().mode, emulator.state().landed_state) == ("AUTO.LAND", 4)  # LANDING
@@ -127,7 +129,7 @@ def test_link_loss_mid_flight_triggers_the_failsafe_landing():
 def test_arming_is_denied_on_a_low_battery():
     with linked_pair(emulator_kwargs={"battery_model": "persistent", "initial_battery": 0.10}) as (link, emulator):
         assert link.wait_for(lambda t: t.battery_remaining == pytest.approx(0.10), 2.0)
-        with pytest.raises(CommandRejectedError, match="DENIED.*low battery"):
+        with pytest.raises(CommandRejectedError, match="TEMPORARILY_REJECTED.*low battery"):
             link.arm()
         assert not emulator.state().armed
 

@@ -71,26 +71,37 @@ def test_heartbeat_uses_px4_custom_mode_and_armed_flag(rig):
     assert not beat.base_mode & 128 and beat.base_mode & 1
 
 
-def test_offboard_needs_more_than_one_second_of_stream_above_2hz(rig):
+def test_offboard_needs_a_setpoint_within_com_of_loss_t_as_px4_v114(rig):
+    """PX4 v1.14's offboardCheck: OFFBOARD is available while the last setpoint is younger than COM_OF_LOSS_T,
+    so MAVSDK's examples (one setpoint, then offboard.start() at once) work; without a setpoint it is refused."""
     emulator, clock, companion = rig
     set_offboard = (mavlink2.MAV_CMD_DO_SET_MODE, 1, px4_modes.MAIN_OFFBOARD, 0)
     emulator.handle(companion.command(*set_offboard), clock.t)
     assert _acks(emulator)[-1] == (176, mavlink2.MAV_RESULT_TEMPORARILY_REJECTED)
     assert "Switching to Offboard is currently not available" in _texts(emulator)
-    _run(emulator, clock, companion, 0.9)
+    emulator.handle(companion.setpoint(), clock.t)                   # one setpoint, then the switch at once
     emulator.handle(companion.command(*set_offboard), clock.t)
-    assert _acks(emulator)[-1][1] == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED     # 0.9 s: not yet
-    # a 1.5 Hz stream never qualifies, however long
-    for _ in range(6):
-        clock.t += 0.67
-        emulator.handle(companion.setpoint(), clock.t)
-        emulator.advance(clock.t)
+    assert _acks(emulator)[-1] == (176, mavlink2.MAV_RESULT_ACCEPTED) and emulator.mode == "OFFBOARD"
+    emulator.handle(companion.command(mavlink2.MAV_CMD_DO_SET_MODE, 1, 4, 3), clock.t)   # back to Hold
+    _run(emulator, clock, companion, 1.05, stream=False)             # COM_OF_LOSS_T (1 s) without setpoints
     emulator.handle(companion.command(*set_offboard), clock.t)
-    assert _acks(emulator)[-1][1] == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED
-    _run(emulator, clock, companion, 1.2)
+    assert _acks(emulator)[-1][1] == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED and emulator.mode == "AUTO.LOITER"
+    _run(emulator, clock, companion, 0.05)
     emulator.handle(companion.command(*set_offboard), clock.t)
-    assert _acks(emulator)[-1] == (176, mavlink2.MAV_RESULT_ACCEPTED)
-    assert emulator.mode == "OFFBOARD"
+    assert _acks(emulator)[-1][1] == mavlink2.MAV_RESULT_ACCEPTED
+
+
+def test_arming_in_offboard_needs_a_recent_setpoint(rig):
+    emulator, clock, companion = rig
+    _run(emulator, clock, companion, 0.1)
+    emulator.handle(companion.command(mavlink2.MAV_CMD_DO_SET_MODE, 1, 6), clock.t)
+    _run(emulator, clock, companion, 1.1, stream=False)
+    emulator.handle(companion.command(mavlink2.MAV_CMD_COMPONENT_ARM_DISARM, 1), clock.t)
+    assert _acks(emulator)[-1] == (400, mavlink2.MAV_RESULT_TEMPORARILY_REJECTED)
+    assert "Arming denied: offboard signal lost" in _texts(emulator)
+    emulator.handle(companion.setpoint(), clock.t)
+    emulator.handle(companion.command(mavlink2.MAV_CMD_COMPONENT_ARM_DISARM, 1), clock.t)
+    assert _acks(emulator)[-1] == (400, mavlink2.MAV_RESULT_ACCEPTED) and emulator.armed
 
 
 def test_every_command_gets_an_ack_and_manual_modes_are_refused(rig):
@@ -102,7 +113,7 @@ def test_every_command_gets_an_ack_and_manual_modes_are_refused(rig):
     assert [a[0] for a in _acks(emulator)] == [183, 22, 21, 512, 176]
     assert _acks(emulator)[0][1] == mavlink2.MAV_RESULT_UNSUPPORTED
     assert _acks(emulator)[-1][1] == mavlink2.MAV_RESULT_TEMPORARILY_REJECTED
-    assert any("no manual control" in t for t in _texts(emulator))
+    assert "Switching to Position is currently not available" in _texts(emulator)   # no RC, no manual modes
 
 
 def test_takeoff_mode_climbs_then_loiters_and_preflight_auto_disarm(rig):

@@ -1,6 +1,6 @@
 """Byte transports for MAVLink (UDP, TCP, serial) chosen by a connection URL, plus the MAVLink 2 codec wrapper.
 
-Used by the autopilot link (`mavlink_link`) and by the PX4 emulator (`uav4pe_hardware.px4_emulator`).
+Used by the autopilot link (`mavlink_link`) and by the PX4 emulator (`uav4pe_hardware.px4_emulator.link`).
 
 Connection URLs (the forms MAVROS, MAVSDK and pymavlink users know):
 
@@ -21,6 +21,7 @@ import select
 import socket
 import termios
 import threading
+import time
 import tty
 from dataclasses import dataclass
 from typing import List, Optional, Tuple
@@ -138,16 +139,25 @@ class Transport:
 
 
 class UdpTransport(Transport):
-    """UDP socket; replies go to the configured remote until a datagram arrives, then to its sender (what PX4
-    and MAVSDK do)."""
+    """UDP socket; replies go to the configured remote until a datagram arrives, then to its sender (MAVSDK's
+    habit). With `keep_first_sender` (PX4's rule, mavlink_receiver.cpp) the first sender becomes the partner for
+    good: at once when the configured remote is on loopback or missing, otherwise from 3 s after opening; a second
+    ground station or a stray datagram never takes the link away."""
 
-    def __init__(self, bind: Optional[Address], remote: Optional[Address], follow_sender: bool = True):
+    PARTNER_GRACE_S = 3.0
+
+    def __init__(self, bind: Optional[Address], remote: Optional[Address], follow_sender: bool = True,
+                 keep_first_sender: bool = False):
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._sock.setblocking(False)
         self._sock.bind(bind if bind is not None else (LOOPBACK if remote is None or remote[0].startswith("127.")
                                                         else "0.0.0.0", 0))
         self.remote = remote
         self._follow_sender = follow_sender or remote is None
+        self._keep_first_sender = keep_first_sender
+        self._partner_locked = False
+        self._partner_after_s = (0.0 if remote is None or remote[0].startswith("127.")
+                                 else time.monotonic() + self.PARTNER_GRACE_S)
         self.local_address: Address = self._sock.getsockname()
         self.description = "udp %s:%d -> %s" % (self.local_address[0], self.local_address[1],
                                                "%s:%d" % remote if remote else "(first sender)")
@@ -164,7 +174,11 @@ class UdpTransport(Transport):
                 break
             except OSError:  # ICMP port unreachable surfaces here on Linux; the peer may come back later
                 break
-            if self._follow_sender:
+            if self._keep_first_sender:
+                if not self._partner_locked and time.monotonic() >= self._partner_after_s:
+                    self.remote = sender
+                    self._partner_locked = True
+            elif self._follow_sender:
                 self.remote = sender
             chunks.append(data)
         return b"".join(chunks)
@@ -323,12 +337,13 @@ def configure_raw_serial(fd: int, baud: int) -> None:
     termios.tcsetattr(fd, termios.TCSANOW, attrs)
 
 
-def open_transport(url_or_endpoint, follow_sender: bool = True) -> Transport:
-    """Open the transport a URL names; errors say which URL failed and why."""
+def open_transport(url_or_endpoint, follow_sender: bool = True, keep_first_sender: bool = False) -> Transport:
+    """Open the transport a URL names; errors say which URL failed and why. The partner options apply to UDP."""
     endpoint = url_or_endpoint if isinstance(url_or_endpoint, Endpoint) else parse_url(url_or_endpoint)
     try:
         if endpoint.kind == "udp":
-            return UdpTransport(endpoint.bind, endpoint.remote, follow_sender=follow_sender)
+            return UdpTransport(endpoint.bind, endpoint.remote, follow_sender=follow_sender,
+                                keep_first_sender=keep_first_sender)
         if endpoint.kind == "tcp":
             return TcpClientTransport(endpoint.remote)
         if endpoint.kind == "tcpin":
