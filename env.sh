@@ -1,4 +1,5 @@
-# Source this file to enter the UAV4PE environment: the venv, the catkin overlay and a ROS_HOME inside the repo.
+# Source this file to enter the UAV4PE environment: the venv, the catkin overlay (its devel/bin holds the uav4pe-*
+# commands) and a ROS_HOME inside the repo.
 #   source env.sh
 _uav4pe_root=$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")" && pwd)
 if [ ! -f "$_uav4pe_root/.venv/bin/activate" ] || [ ! -f "$_uav4pe_root/devel/setup.bash" ]; then
@@ -17,6 +18,5 @@ unset -f _uav4pe_enter
 export ROS_HOME="${ROS_HOME:-$_uav4pe_root/.ros_home}"
 export ROS_IP="${ROS_IP:-127.0.0.1}"
 export MAVLINK20=1
-case ":$PATH:" in *":$_uav4pe_root/bin:"*) ;; *) export PATH="$_uav4pe_root/bin:$PATH" ;; esac
 mkdir -p "$ROS_HOME"
 unset _uav4pe_root

@@ -9,9 +9,10 @@ from uav4pe_experiments import analyze, paths, report
 from uav4pe_experiments.analyze import AnalysisError
 from uav4pe_experiments.extract import CSV_COLUMNS
 
-PAPER = paths.reference_dir() / 'uav4pe-paper.txt'
+REFERENCE = paths.reference_dir()      # None unless shared/reference is beside the workspace
+PAPER = REFERENCE / 'uav4pe-paper.txt' if REFERENCE else None
 CSVS = paths.legacy_csvs()
-needs_2022 = pytest.mark.skipif(len(CSVS) != 3 or not PAPER.is_file(),
+needs_2022 = pytest.mark.skipif(len(CSVS) != 3 or PAPER is None or not PAPER.is_file(),
                                 reason='the 2022 CSVs and the paper text are not beside the workspace')
 STATS = ('count', 'mean', 'std', 'min', '25%', '50%', '75%', 'max')
 

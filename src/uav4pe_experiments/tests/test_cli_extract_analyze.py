@@ -1,10 +1,11 @@
 """The command line: extract --legacy with row matching, analyze and compare, and one-line errors for bad input."""
+import shutil
 import subprocess
 import sys
 
 import pytest
 
-from uav4pe_experiments import cli, extract, paths
+from uav4pe_experiments import cli, extract
 
 LOG_A = 'received: Hover in place\nTake-off complete!\nreceived: Explore\nExplored: 50.0 %\n'
 LOG_B = 'received: Explore\nExplored: 100.0 %\nExploration Completed.\nreceived: Land\n'
@@ -76,10 +77,11 @@ def test_an_empty_folder_is_not_a_data_folder(tmp_path, capsys):
     assert 'not a campaign data folder' in capsys.readouterr().err
 
 
-@pytest.mark.parametrize('entry', ['module', 'shim'])
+@pytest.mark.parametrize('entry', ['module', 'command'])
 def test_entry_points_run(entry):
-    command = ([sys.executable, '-m', 'uav4pe_experiments.cli'] if entry == 'module'
-               else [str(paths.workspace_root() / 'bin' / 'uav4pe-experiments')])
+    command_path = shutil.which('uav4pe-experiments')      # devel/bin or <prefix>/bin, put on PATH by setup.bash
+    assert entry == 'module' or command_path, 'uav4pe-experiments is not on PATH (source the workspace setup)'
+    command = [sys.executable, '-m', 'uav4pe_experiments.cli'] if entry == 'module' else [command_path]
     done = subprocess.run(command + ['--help'], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     for command in ('run', 'extract', 'analyze', 'compare', 'search'):

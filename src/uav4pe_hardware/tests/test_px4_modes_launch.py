@@ -4,7 +4,6 @@ motion-capture poses from a test publisher: preflight, take-off, emergency stop;
 motion capture. Ephemeral ports only; each test starts its launch against the session's private master."""
 import json
 import os
-import pathlib
 import socket
 import threading
 import time

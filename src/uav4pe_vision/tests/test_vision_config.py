@@ -1,16 +1,16 @@
 """The vision settings loader and the frame/pose bookkeeping of the node (no ROS master)."""
-import pathlib
 import threading
 
 import pytest
 import yaml
 
+from uav4pe_environments import resources
 from uav4pe_vision.config import VisionConfigError, load_settings
 from uav4pe_vision.pipeline import VisionConfig
 from uav4pe_vision.stream import LatestSlot, PoseHistory
 from uav4pe_vision.surface import HsvBox
 
-CONFIG_FILE = pathlib.Path(__file__).resolve().parents[1] / "config" / "vision.yaml"
+CONFIG_FILE = resources.find("uav4pe_vision", "config", "vision.yaml")
 
 
 def test_shipped_yaml_equals_the_code_defaults():

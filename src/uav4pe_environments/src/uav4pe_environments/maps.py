@@ -34,6 +34,7 @@ from typing import Dict, List, Tuple, Union
 
 import numpy as np
 
+from uav4pe_environments import resources
 from uav4pe_environments.vocabulary import Cell
 
 # The cell codes as plain ints (they index numpy arrays and go into logs): the vocabulary's Cell values.
@@ -93,8 +94,8 @@ class GridMap:
 
 
 def maps_dir() -> pathlib.Path:
-    """The package's folder of shipped map files."""
-    return pathlib.Path(__file__).resolve().parents[2] / "maps"
+    """The package's folder of shipped map files (in its catkin share folder)."""
+    return resources.find("uav4pe_environments", "maps")
 
 
 def available_maps() -> List[str]:

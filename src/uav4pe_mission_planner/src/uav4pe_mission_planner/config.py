@@ -28,6 +28,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import yaml
 
+from uav4pe_environments import resources
 from uav4pe_environments.vocabulary import ACTION_KEYS
 
 from .uav4pe_model import Rewards, build_uav4pe_pomdp
@@ -46,8 +47,8 @@ class ConfigError(ValueError):
 
 
 def config_dir() -> pathlib.Path:
-    """The package's config/ folder (source or install space), located from this module."""
-    return pathlib.Path(__file__).resolve().parents[2] / "config"
+    """The package's config/ folder in its catkin share folder (the source package in devel, share/ installed)."""
+    return resources.find("uav4pe_mission_planner", "config")
 
 
 def shipped_config_paths() -> List[pathlib.Path]:

@@ -31,6 +31,7 @@ from typing import Any, Dict, Union
 
 import yaml
 
+from uav4pe_environments import resources
 from uav4pe_environments.battery import BatteryParams
 from uav4pe_environments.dynamics import DynamicsParams
 
@@ -117,8 +118,8 @@ class NavigationConfig:
 
 
 def config_dir() -> pathlib.Path:
-    """The package's folder of shipped settings files."""
-    return pathlib.Path(__file__).resolve().parents[2] / "config"
+    """The package's folder of shipped settings files (in its catkin share folder)."""
+    return resources.find("uav4pe_navigation", "config")
 
 
 def _build(cls, data: Any, where: str):
