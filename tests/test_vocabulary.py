@@ -3,13 +3,12 @@ constants, the services' documented mode names and the modules that used to keep
 import re
 
 import pytest
+from uav4pe_environments import resources
 from uav4pe_environments import vocabulary as V
 
 
 def _msg_text(name):
-    import pathlib
-    import rospkg
-    return (pathlib.Path(rospkg.RosPack().get_path("uav4pe_msgs")) / name).read_text()
+    return resources.find("uav4pe_msgs", name).read_text()
 
 
 def test_action_message_constants_are_the_vocabulary():
