@@ -36,6 +36,7 @@ from uav4pe_msgs.msg import VehicleStatus
 from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_environments.maps import MapError, load_map
 from uav4pe_environments.frames import quaternion_to_euler
+from uav4pe_environments.schedule import Periodic
 
 _CONFIG_PARAMS = {"width_px": int, "height_px": int, "hfov_rad": float, "rate_hz": float, "noise_std": float,
                   "marker_id": int, "camera_yaw_body_rad": float}
@@ -75,8 +76,8 @@ class CameraNode:
         self._camera = camera
         self._frame_id = frame_id
         self._min_height_m = min_height_m
-        self._period_s = 1.0 / rate_hz
-        self._next_frame_s = -math.inf
+        self._frames = Periodic.from_rate(rate_hz, what="~rate_hz")
+        self._next_frame = None  # index of the next frame time (None: render the first pose that comes)
         self._last = None  # (stamp, Image, CameraInfo) of the last frame
         self._image_pub = rospy.Publisher("~image_raw", Image, queue_size=2)
         self._info_pub = rospy.Publisher("~camera_info", CameraInfo, queue_size=2)
@@ -102,10 +103,11 @@ class CameraNode:
             for pub, out in zip((self._pose_pub, self._info_pub, self._image_pub), self._last[1:]):
                 pub.publish(out)
             return
-        stamp_s = msg.header.stamp.to_sec()
-        if stamp_s + 1e-6 < self._next_frame_s and stamp_s >= self._next_frame_s - 2 * self._period_s:
+        latest = self._frames.latest_index(msg.header.stamp.to_sec())
+        frame = -1 if latest is None else latest
+        if self._next_frame is not None and self._next_frame - 2 <= frame < self._next_frame:
             return  # not due yet (a stamp far before the next frame time means time was reset: render)
-        self._next_frame_s = (math.floor(stamp_s / self._period_s + 1e-6) + 1) * self._period_s
+        self._next_frame = frame + 1
         p, q = msg.pose.position, msg.pose.orientation
         roll, pitch, yaw = quaternion_to_euler(q.w, q.x, q.y, q.z)
         pose = self._camera.pose(p.x, p.y, max(p.z, self._min_height_m), yaw, roll, pitch)

@@ -45,6 +45,7 @@ from uav4pe_msgs.srv import SetMode, SetModeResponse
 
 from uav4pe_environments.battery import BatteryParams
 from uav4pe_environments.dynamics import DynamicsParams
+from uav4pe_environments.schedule import reached
 from uav4pe_environments.vehicle import EmulatedVehicle
 
 MAP_FRAME = "map"
@@ -212,7 +213,7 @@ class EmulatorNode:
                     republish()  # late subscribers (at start-up) get the first state again
                     next_republish = time.monotonic() + 0.25
                 continue
-            if stamp >= tick_time_s - 1e-6:
+            if reached(stamp, tick_time_s):  # (an answer to this tick or a later one)
                 return True
         return False
 

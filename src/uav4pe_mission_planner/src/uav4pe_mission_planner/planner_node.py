@@ -25,13 +25,11 @@ import rospy
 from rosgraph_msgs.msg import Clock
 from uav4pe_msgs.msg import Action, MissionState
 
+from uav4pe_environments.schedule import CLOCK_TOLERANCE_S, Periodic, reached
+from uav4pe_environments.vocabulary import N_ACTIONS, N_FLIGHT_STATES
+
 from uav4pe_mission_planner.config import load_config
 from uav4pe_mission_planner.policy import make_policy
-
-N_FLIGHT_STATES = 5
-#: ROS time moves in steps of at least one dynamics tick (20 ms); a due time counts as reached within 1 ms, so
-#: that a clock stamp a nanosecond short of it (float rounding) does not make a decision wait a whole tick
-TIME_TOLERANCE_S = 1e-3
 
 
 class PlannerNode:
@@ -61,11 +59,11 @@ class PlannerNode:
 
     def _observation(self, due_s):
         """The flight state of the tick before `due_s` (or the latest one after a wall-clock wait)."""
-        wanted = due_s - self.state_period_s - TIME_TOLERANCE_S
+        wanted = due_s - self.state_period_s
         deadline = time.monotonic() + self.state_wait_s
         with self.cond:
             while not rospy.is_shutdown():
-                if self.latest is not None and self.latest[0] >= wanted:
+                if self.latest is not None and reached(self.latest[0], wanted, CLOCK_TOLERANCE_S):
                     break
                 left = deadline - time.monotonic()
                 if left <= 0:
@@ -79,12 +77,10 @@ class PlannerNode:
         starts again from the initial belief)."""
         self.policy.reset()
         last_action = None
-        late_s = now_s - origin_s - self.first_decision_s
-        # Within the first period the mission is just starting (an autopilot bridge's clock may already run while
-        # this node starts up): make the first decision at once. Later it is a restart: wait for the next slot.
-        first_slot = 0 if late_s < self.period_s else math.ceil(late_s / self.period_s - 1e-6)
+        schedule = Periodic(self.period_s, origin_s + self.first_decision_s, what="~planning_period_s")
+        first_slot = schedule.join_index(now_s)  # at once within the first period, else the next due time
         while not rospy.is_shutdown() and self.decisions < self.n_steps:
-            due = origin_s + self.first_decision_s + (first_slot + self.decisions) * self.period_s
+            due = schedule.time_of(first_slot + self.decisions)
             if not wait_until(due):
                 return
             if last_action is not None:
@@ -102,14 +98,14 @@ def wait_until(due_s):
     while the clock still reads 0 it counts the duration from the first clock message instead of from 0.)"""
     if rospy.rostime.is_wallclock():
         while not rospy.is_shutdown():
-            left = due_s - rospy.get_rostime().to_sec()
-            if left <= TIME_TOLERANCE_S:
+            now_s = rospy.get_rostime().to_sec()
+            if reached(now_s, due_s, CLOCK_TOLERANCE_S):
                 return True
-            time.sleep(min(left, 0.1))
+            time.sleep(min(due_s - now_s, 0.1))
         return False
     cond = rospy.rostime.get_rostime_cond()
     while not rospy.is_shutdown():
-        if rospy.get_rostime().to_sec() >= due_s - TIME_TOLERANCE_S:
+        if reached(rospy.get_rostime().to_sec(), due_s, CLOCK_TOLERANCE_S):
             return True
         with cond:
             cond.wait(0.1)
@@ -127,9 +123,9 @@ def action_message(action, decision_number, info, stamp):
     msg.header.stamp = stamp
     msg.tree_queries = int(_info(info, "tree_queries", 0))
     msg.planning_time_s = float(_info(info, "planning_time_s", 0.0))
-    msg.root_values = [float(v) for v in _info(info, "root_values", [math.nan] * 5)]
-    msg.root_visits = [int(v) for v in _info(info, "root_visits", [0] * 5)]
-    msg.belief = [float(v) for v in _info(info, "belief", [1.0, 0.0, 0.0, 0.0, 0.0])]
+    msg.root_values = [float(v) for v in _info(info, "root_values", [math.nan] * N_ACTIONS)]
+    msg.root_visits = [int(v) for v in _info(info, "root_visits", [0] * N_ACTIONS)]
+    msg.belief = [float(v) for v in _info(info, "belief", [1.0] + [0.0] * (N_FLIGHT_STATES - 1))]
     return msg
 
 

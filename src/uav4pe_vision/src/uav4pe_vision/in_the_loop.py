@@ -12,6 +12,7 @@ from typing import Optional
 import numpy as np
 
 from uav4pe_environments.camera import CameraConfig, DownwardCamera
+from uav4pe_environments.schedule import Periodic
 from uav4pe_vision.pipeline import VisionConfig, VisionPipeline, VisionResult
 
 MIN_CAMERA_HEIGHT_M = 0.05  # a landed UAV's camera still sees the ground from its mounting height
@@ -31,16 +32,19 @@ class VisionInTheLoop:
         if vision_config is None:
             vision_config = VisionConfig(cell_size_m=grid_map.cell_size_m, start_cell=tuple(grid_map.start_cell))
         self.pipeline = VisionPipeline(self.camera.camera, vision_config)
-        self.period_s = 1.0 / rate_hz
-        self._next_frame_s = 0.0
+        self.rate_hz = float(rate_hz)
+        self.schedule = Periodic.from_rate(self.rate_hz, what="vision in the loop: rate_hz")
+        self.period_s = self.schedule.period_s
+        self._next_frame = 0  # index of the next frame time
         self.frames = 0
         self.wall_time_s = 0.0
 
     def process(self, now_s: float, x_m: float, y_m: float, z_m: float, yaw_rad: float = 0.0) -> Optional[VisionResult]:
         """The vision result of the frame due at `now_s`, or None when no frame is due yet."""
-        if now_s + 1e-6 < self._next_frame_s:
+        frame = self.schedule.latest_index(now_s)
+        if frame is None or frame < self._next_frame:
             return None
-        self._next_frame_s = (math.floor(now_s / self.period_s + 1e-6) + 1) * self.period_s
+        self._next_frame = frame + 1
         start = time.perf_counter()
         pose = self.camera.pose(x_m, y_m, max(z_m, MIN_CAMERA_HEIGHT_M), yaw_rad)
         result = self.pipeline.process(self.camera.render(pose), pose)
