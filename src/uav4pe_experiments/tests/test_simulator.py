@@ -131,8 +131,10 @@ def test_planner_step_limit_and_default_run_time(monkeypatch):
     from types import SimpleNamespace
 
     from uav4pe_experiments import simulator
+    from uav4pe_navigation import mission_setup
     config = SimpleNamespace(name="tiny", n_steps=3, max_run_time_s=[30.0, 60.0])
-    monkeypatch.setattr(simulator, "load_planner", lambda conf, seed: (config, ConstantPolicy(1)))
+    monkeypatch.setattr(mission_setup, "load_config", lambda conf: config)
+    monkeypatch.setattr(simulator, "make_policy", lambda conf, seed: ConstantPolicy(1))
     result = simulator.run_mission("tiny", "map-16A", 0)
     assert result.maxRunTime_s == 60.0 and result.missionTime_s == 60.0
     assert result.actionSequence == [1, 1, 1]

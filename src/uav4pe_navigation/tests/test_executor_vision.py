@@ -5,8 +5,9 @@ import pytest
 
 from uav4pe_environments.maps import load_map
 from uav4pe_navigation.config import ConfigError, NavigationConfig, parse_navigation_config
-from uav4pe_navigation.executor import EXPLORE, ActionExecutor
+from uav4pe_navigation.executor import ActionExecutor
 from uav4pe_environments.vehicle import EmulatedVehicle
+from uav4pe_environments.vocabulary import Action
 
 VISION = dataclasses.replace(NavigationConfig(), target_detection="vision")
 
@@ -45,7 +46,7 @@ def test_vision_detection_in_flight_records_where_the_marker_was_seen():
     executor, events = make(VISION)
     vehicle = executor.vehicle
     now = 0.0
-    executor.command(EXPLORE, now)
+    executor.command(Action.EXPLORE, now)
     for tick in range(60 * 5):  # one minute of exploring; the camera "sees" the marker when within 0.6 m
         state = vehicle.state(now)
         x, y, _ = state.position_enu_m

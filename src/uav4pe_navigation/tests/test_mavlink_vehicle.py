@@ -6,7 +6,8 @@ import pytest
 
 from uav4pe_hardware.loopback import linked_pair, take_off, wait_until
 from uav4pe_environments.maps import SAFE, load_map
-from uav4pe_navigation.executor import EXPLORE, LAND, LANDED, ActionExecutor
+from uav4pe_environments.vocabulary import Action, FlightState
+from uav4pe_navigation.executor import ActionExecutor
 from uav4pe_hardware.mavlink_vehicle import Geofence, MavlinkVehicle
 
 SPEED = 4.0
@@ -42,12 +43,12 @@ def test_executor_explores_and_lands_through_mavlink():
     pair, link, emulator, vehicle, executor, events, grid_map = _mission_rig({})
     try:
         link.wait_for(lambda t: t.position_enu_m is not None, 2.0)
-        executor.command(EXPLORE, emulator.sim_time_s)
+        executor.command(Action.EXPLORE, emulator.sim_time_s)
         _fly(executor, vehicle, emulator, lambda: executor.exploration.explored_count >= 3, 120.0)
         assert link.telemetry().mode == "OFFBOARD" and link.telemetry().armed
-        executor.command(LAND, emulator.sim_time_s)
-        _fly(executor, vehicle, emulator, lambda: executor.flight_state == LANDED and not emulator.state().armed,
-             120.0)
+        executor.command(Action.LAND, emulator.sim_time_s)
+        _fly(executor, vehicle, emulator,
+             lambda: executor.flight_state == FlightState.LANDED and not emulator.state().armed, 120.0)
         x, y, z = emulator.state().position_enu_m
         assert z == pytest.approx(0.0)
         row, col = executor._cell_of(x, y)
@@ -64,13 +65,13 @@ def test_low_battery_lands_and_stays_landed_until_charged():
         {"battery_model": "persistent", "initial_battery": 0.34, "params": params})
     try:
         link.wait_for(lambda t: t.position_enu_m is not None, 2.0)
-        executor.command(EXPLORE, emulator.sim_time_s)
+        executor.command(Action.EXPLORE, emulator.sim_time_s)
         _fly(executor, vehicle, emulator, lambda: any(e["event"] == "takeoff_started" for e in events), 60.0)
-        _fly(executor, vehicle, emulator, lambda: executor.flight_state == LANDED and not emulator.state().armed,
-             120.0)
+        _fly(executor, vehicle, emulator,
+             lambda: executor.flight_state == FlightState.LANDED and not emulator.state().armed, 120.0)
         assert executor.emergency_landings == 1
         assert emulator.state().battery_remaining <= 0.10
-        executor.command(EXPLORE, emulator.sim_time_s)
+        executor.command(Action.EXPLORE, emulator.sim_time_s)
         start = emulator.sim_time_s
         _fly(executor, vehicle, emulator, lambda: emulator.sim_time_s - start > 8.0, 30.0)
         assert not emulator.state().armed                       # latched: no take-off below resume_fraction

@@ -10,9 +10,10 @@ from hypothesis import strategies as st
 from uav4pe_environments.battery import BatteryParams
 from uav4pe_environments.maps import BOUNDARY, SAFE, MapError, map_from_symbols
 from uav4pe_navigation.config import NavigationConfig
-from uav4pe_navigation.executor import LAND, LANDED, ActionExecutor
+from uav4pe_navigation.executor import ActionExecutor
 from uav4pe_environments.geometry import world_to_cell
 from uav4pe_environments.vehicle import EmulatedVehicle
+from uav4pe_environments.vocabulary import Action, FlightState
 
 
 @st.composite
@@ -75,9 +76,9 @@ def test_safety_invariants(grid, sequence, strategy, pose_cell, initial, enduran
     for action, duration in sequence:
         executor.command(action, now)
         now, _ = fly(executor, vehicle, grid, now, duration)
-    executor.command(LAND, now)
+    executor.command(Action.LAND, now)
     now, landed = fly(executor, vehicle, grid, now, 180.0,
-                      until=lambda: executor.landed and executor.flight_state == LANDED)
+                      until=lambda: executor.landed and executor.flight_state == FlightState.LANDED)
     assert landed, "Land did not end landed within 180 s"
     dyn = vehicle.dynamics
     assert not dyn.armed

@@ -32,19 +32,16 @@ a timer must hold one lock around both (each call is short, so the lock is never
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Callable, Dict, Generator, Iterator, List, Optional, Tuple
 
+from uav4pe_environments.geometry import cell_to_world, world_to_cell
 from uav4pe_environments.maps import BOUNDARY, DANGEROUS, SAFE, GridMap
+from uav4pe_environments.vehicle import Vehicle, VehicleState
+from uav4pe_environments.vocabulary import FLIGHT_STATE_LABELS, MODE_OFFBOARD, Action, FlightState, action_label
 
 from uav4pe_navigation.config import NavigationConfig
-from uav4pe_environments.geometry import cell_to_world, world_to_cell
 from uav4pe_navigation.strategy import ExplorationMap, make_strategy, nearest_safe_path
-from uav4pe_environments.vehicle import Vehicle, VehicleState
-
-STAY_ON_GROUND, HOVER, EXPLORE, INSPECT, LAND = range(5)
-ACTION_NAMES = ("Stay", "Hover", "Explore", "Inspect", "Land")
-LANDED, HOVERING, EXPLORING, INSPECTING, LANDING = range(5)
-STATE_NAMES = ("LANDED", "HOVERING", "EXPLORING", "INSPECTING", "LANDING")
 
 Task = Generator[None, None, object]
 REQUEST_PERIOD_S = 1.0  # how often an unanswered arm / OFFBOARD request is repeated during a take-off attempt
@@ -68,7 +65,7 @@ class ActionExecutor:
         self._safe_mask = grid_map.cells == SAFE
         # With X cells only on the outer frame the area is a rectangle: every straight line inside it is clear.
         self._rectangular_area = not (grid_map.cells[1:-1, 1:-1] == BOUNDARY).any()
-        self.flight_state = LANDED
+        self.flight_state = int(FlightState.LANDED)
         self.current_action: Optional[int] = None
         self._task: Optional[Task] = None
         self._task_action: Optional[int] = None
@@ -100,12 +97,13 @@ class ActionExecutor:
     # --- public API -----------------------------------------------------------------------------------------
     def command(self, action: int, now_s: float) -> None:
         """A planner action arrived; it takes over from the next :meth:`update` (the current one is dropped)."""
-        if action not in (STAY_ON_GROUND, HOVER, EXPLORE, INSPECT, LAND):
-            raise ValueError("unknown action %r (expected 0..4: %s)" % (action, ", ".join(ACTION_NAMES)))
+        if isinstance(action, numbers.Integral) and not isinstance(action, bool):
+            action = int(action)
+        name = action_label(action)  # (an error naming the actions for anything else)
         self._now = now_s
         self.commands_received += 1
         self.current_action = action
-        self._emit("command", action=action, name=ACTION_NAMES[action])
+        self._emit("command", action=action, name=name)
         if self._emergency:
             self._deferred = action
             self._emit("command_deferred", action=action, reason="battery emergency landing in progress")
@@ -150,6 +148,11 @@ class ActionExecutor:
                    position_m=None if position is None else [round(v, 3) for v in position])
 
     @property
+    def battery_emergency(self) -> bool:
+        """A battery emergency landing is in progress (planner commands are deferred until it ends)."""
+        return self._emergency
+
+    @property
     def landed(self) -> bool:
         vs = self._vs
         return vs is not None and not vs.armed and vs.position_enu_m[2] < self.config.altitudes.landed_below_m
@@ -157,7 +160,7 @@ class ActionExecutor:
     @property
     def mission_complete(self) -> bool:
         """The map is fully explored and the UAV is landed."""
-        return self.exploration.complete and self.flight_state == LANDED and self.landed
+        return self.exploration.complete and self.flight_state == FlightState.LANDED and self.landed
 
     # --- internals: events, state, setpoints ----------------------------------------------------------------
     def _emit(self, event: str, **fields) -> None:
@@ -167,8 +170,10 @@ class ActionExecutor:
             self._emit_fn(record)
 
     def _set_state(self, state: int) -> None:
+        state = int(state)
         if state != self.flight_state:
-            self._emit("state", state=state, name=STATE_NAMES[state], previous=STATE_NAMES[self.flight_state])
+            self._emit("state", state=state, name=FLIGHT_STATE_LABELS[state],
+                       previous=FLIGHT_STATE_LABELS[self.flight_state])
             self.flight_state = state
 
     def _stream_setpoint(self) -> None:
@@ -231,8 +236,8 @@ class ActionExecutor:
 
     # --- tasks (generators: each ``yield`` waits for the next tick) -----------------------------------------
     def _task_for(self, action: int) -> Task:
-        return {STAY_ON_GROUND: self._stay, HOVER: self._hover, EXPLORE: self._explore, INSPECT: self._inspect,
-                LAND: self._land_action}[action]()
+        return {Action.STAY_ON_GROUND: self._stay, Action.HOVER: self._hover, Action.EXPLORE: self._explore,
+                Action.INSPECT: self._inspect, Action.LAND: self._land_action}[action]()
 
     def _emergency_task(self) -> Task:
         yield from self._land("battery_emergency")
@@ -248,7 +253,7 @@ class ActionExecutor:
 
     def _stay(self) -> Task:
         if self.landed:
-            self._set_state(LANDED)
+            self._set_state(FlightState.LANDED)
         else:
             yield from self._land("stay_on_ground")
         yield from self._idle()
@@ -264,14 +269,14 @@ class ActionExecutor:
         else:
             x, y, z = self._vs.position_enu_m
             self._setpoint = ("pos", x, y, z)
-        self._set_state(HOVERING)
+        self._set_state(FlightState.HOVERING)
         yield from self._idle()
 
     def _inspect(self) -> Task:
         if self._needs_takeoff():
             if not (yield from self._takeoff()):
                 return
-        self._set_state(INSPECTING)
+        self._set_state(FlightState.INSPECTING)
         x, y, _ = self._vs.position_enu_m
         while not (yield from self._goto(x, y, self.config.altitudes.inspect_m)):
             pass
@@ -281,7 +286,7 @@ class ActionExecutor:
         if self.exploration.complete:
             if self.landed:
                 self._emit("exploration_already_complete")
-                self._set_state(LANDED)
+                self._set_state(FlightState.LANDED)
             else:
                 self._emit("exploration_completed")
                 yield from self._land("exploration_completed")
@@ -295,7 +300,7 @@ class ActionExecutor:
                 self._emit("exploration_completed")
                 yield from self._land("exploration_completed")
                 yield from self._idle()
-            self._set_state(EXPLORING)
+            self._set_state(FlightState.EXPLORING)
             here = self._pose_cell()
             target = self.strategy.next_cell(self.exploration, here)
             self._emit("moving_to_cell", cell=list(target), explored_pct=round(100.0 * self.exploration.fraction, 2))
@@ -330,7 +335,7 @@ class ActionExecutor:
         if self.takeoff_locked:
             self._emit("takeoff_refused", battery=round(self._vs.battery_fraction, 4),
                        resume_above=self.config.battery_safety.resume_fraction)
-            self._set_state(LANDED)
+            self._set_state(FlightState.LANDED)
             while self.takeoff_locked:
                 yield
         fg = self.config.flight_goals
@@ -338,7 +343,7 @@ class ActionExecutor:
         was_armed = self._vs.armed
         attempt_start = None
         last_request = None
-        while not (self._vs.armed and self._vs.mode == "OFFBOARD"):
+        while not (self._vs.armed and self._vs.mode == MODE_OFFBOARD):
             if attempt_start is None or self._now - attempt_start >= fg.arm_timeout_s:
                 if attempt_start is not None:
                     self.takeoff_failures += 1
@@ -350,8 +355,8 @@ class ActionExecutor:
                 self._stream_setpoint_now()
             if last_request is None or self._now - last_request >= REQUEST_PERIOD_S:
                 last_request = self._now  # (re-)request about once a second until accepted
-                if self._vs.mode != "OFFBOARD":
-                    self.vehicle.request_mode("OFFBOARD")
+                if self._vs.mode != MODE_OFFBOARD:
+                    self.vehicle.request_mode(MODE_OFFBOARD)
                 if not self._vs.armed:
                     self.vehicle.request_arm(True)
             yield
@@ -382,7 +387,7 @@ class ActionExecutor:
         self.takeoffs += 1
         self._takeoff_climbing = False
         self._emit("takeoff_complete", takeoffs=self.takeoffs)
-        self._set_state(HOVERING)
+        self._set_state(FlightState.HOVERING)
         return True
 
     def _stream_setpoint_now(self) -> None:
@@ -445,9 +450,9 @@ class ActionExecutor:
     def _land(self, reason: str) -> Iterator[None]:
         """Fly to the closest reachable safe cell, align, descend and wait for the touchdown disarm."""
         self._takeoff_climbing = False  # a take-off cut short by a landing is not counted
-        self._set_state(LANDING)
+        self._set_state(FlightState.LANDING)
         if self.landed:
-            self._set_state(LANDED)
+            self._set_state(FlightState.LANDED)
             return
         fg = self.config.flight_goals
         altitude = self.config.altitudes.explore_m
@@ -486,7 +491,7 @@ class ActionExecutor:
             yield
         self._setpoint = None
         self._last_goal_cell = safe_cell
-        self._set_state(LANDED)
+        self._set_state(FlightState.LANDED)
         self._emit("landed", cell=list(self._cell_of(*self._vs.position_enu_m[:2])), reason=reason)
 
     def _line_of_sight_waypoints(self, path: List[Tuple[int, int]]) -> List[Tuple[int, int]]:

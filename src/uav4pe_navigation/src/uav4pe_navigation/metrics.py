@@ -50,13 +50,13 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Dict, List, Optional
 
-from uav4pe_navigation.executor import ACTION_NAMES as ACTION_LABELS  # Stay, Hover, Explore, Inspect, Land
+from uav4pe_environments.vocabulary import N_ACTIONS
 
 SCHEMA_VERSION = 1
 
 
 def count_actions(sequence: List[int]) -> List[int]:
-    counts = [0] * len(ACTION_LABELS)
+    counts = [0] * N_ACTIONS
     for action in sequence:
         counts[action] += 1
     return counts

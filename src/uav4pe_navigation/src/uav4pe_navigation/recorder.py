@@ -9,7 +9,9 @@ import math
 import pathlib
 from typing import Any, Dict, Optional
 
-from uav4pe_navigation.metrics import ACTION_LABELS, MissionResult
+from uav4pe_environments.vocabulary import ACTION_LABELS, N_ACTIONS
+
+from uav4pe_navigation.metrics import MissionResult
 from uav4pe_navigation.runlog import EventLog, write_json_atomic
 
 
@@ -42,7 +44,8 @@ class MissionRecorder:
     def decision(self, now_s: float, action: int, info: Any, observed_state: int) -> None:
         queries = int(info_field(info, "tree_queries", 0) or 0)
         self.tree_queries += queries
-        self.log.add(now_s, "decision", action=action, name=ACTION_LABELS[action] if 0 <= action < len(ACTION_LABELS) else None,
+        name = ACTION_LABELS[action] if 0 <= action < N_ACTIONS else None
+        self.log.add(now_s, "decision", action=action, name=name,
                      observed_state=observed_state, tree_queries=queries,
                      root_values=info_field(info, "root_values"), belief=info_field(info, "belief"))
         self.sequence.append(action)

@@ -1,17 +1,22 @@
 """Conversions between the navigation core's objects and ROS messages (used by the nodes only).
 
-Cells are drawn as one CUBE_LIST marker with a colour per cell type (`CELL_COLOURS_RGB`, also used by the rviz
-screenshot test to find the map on screen), plus the target, the UAV and a status text line.
+Incoming: planner actions to mission-loop decisions, vision results to vision observations, vehicle status checks.
+Outgoing: the mission state, the map, the map -> base_link transform, poses and the rviz view. Cells are drawn as
+one CUBE_LIST marker with a colour per cell type (`CELL_COLOURS_RGB`, also used by the rviz screenshot test to
+find the map on screen), plus the target, the UAV and a status text line.
 """
 import math
 
-from geometry_msgs.msg import Point, Pose, PoseStamped
+from geometry_msgs.msg import Point, Pose, PoseStamped, TransformStamped
 from std_msgs.msg import ColorRGBA
 from uav4pe_msgs.msg import Map as MapMsg
+from uav4pe_msgs.msg import MissionState, SurfaceObservation
 from visualization_msgs.msg import Marker, MarkerArray
 
 from uav4pe_environments import geometry
-from uav4pe_navigation.executor import STATE_NAMES
+from uav4pe_environments.vocabulary import N_ACTIONS, Surface, flight_state_label
+
+from uav4pe_navigation.mission import Decision, VisionObservation
 
 MAP_FRAME = "map"
 
@@ -97,7 +102,7 @@ def mission_markers(grid, target_cell, target_found, position_enu_m, status_text
 def status_text(flight_state, explored_fraction, battery_fraction, target_found):
     """The one-line status shown in rviz, e.g. 'EXPLORING | explored 42.1 % | battery 87 % | target found'."""
     return "%s | explored %.1f %% | battery %.0f %% | %s" % (
-        STATE_NAMES[flight_state] if 0 <= flight_state < len(STATE_NAMES) else str(flight_state), 100.0 * explored_fraction, 100.0 * battery_fraction,
+        flight_state_label(flight_state), 100.0 * explored_fraction, 100.0 * battery_fraction,
         "target found" if target_found else "target not found")
 
 
@@ -111,3 +116,78 @@ def pose_stamped(position_enu_m, yaw_rad, stamp):
     msg.pose.orientation.z = math.sin(yaw_rad / 2.0)
     msg.pose.orientation.w = math.cos(yaw_rad / 2.0)
     return msg
+
+
+# --- incoming -----------------------------------------------------------------------------------------------------
+def decision(msg):
+    """The mission-loop Decision of a uav4pe_msgs/Action, or None for an unknown action number."""
+    if not 0 <= msg.action < N_ACTIONS:
+        return None
+    info = {"tree_queries": msg.tree_queries, "root_values": list(msg.root_values), "belief": list(msg.belief)}
+    return Decision(msg.header.stamp.to_sec(), int(msg.action), info)
+
+
+def status_is_finite(msg):
+    """False when a uav4pe_msgs/VehicleStatus carries a NaN or infinite position, velocity or battery."""
+    p, v = msg.position, msg.velocity
+    return all(math.isfinite(x) for x in (p.x, p.y, p.z, v.x, v.y, v.z, msg.battery_fraction))
+
+
+def surface_observation(msg):
+    """The VisionObservation of a uav4pe_msgs/SurfaceObservation, or None for an unknown surface type."""
+    if msg.surface_type not in tuple(Surface):
+        return None
+    return VisionObservation(msg.header.stamp.to_sec(), surface_type=int(msg.surface_type))
+
+
+def target_observation(msg):
+    """The VisionObservation of the first located target marker of a uav4pe_msgs/MarkerDetectionArray, or None."""
+    for marker in msg.markers:
+        x, y = marker.position.x, marker.position.y
+        if marker.is_target and marker.located and math.isfinite(x) and math.isfinite(y):
+            return VisionObservation(msg.header.stamp.to_sec(), target_cell=(marker.cell_row, marker.cell_col),
+                                     target_position_m=(x, y))
+    return None
+
+
+# --- outgoing -----------------------------------------------------------------------------------------------------
+def live_grid(grid, executor):
+    """The map as the navigation knows it now (explored cells marked)."""
+    return type(grid)(name=grid.name, cells=executor.exploration.cells, cell_size_m=grid.cell_size_m,
+                      start_cell=grid.start_cell)
+
+
+def mission_state(executor, vehicle_state, grid, emergency_reason, stamp):
+    """The uav4pe_msgs/MissionState of a navigation tick."""
+    x, y, z = vehicle_state.position_enu_m
+    row, col = geometry.world_to_cell(x, y, grid.cell_size_m, grid.start_cell)
+    exploration = executor.exploration
+    msg = MissionState(flight_state=executor.flight_state, cell_row=row, cell_col=col, altitude_m=z,
+                       explored_fraction=exploration.fraction, target_found=exploration.target_found,
+                       battery_fraction=vehicle_state.battery_fraction, takeoff_count=executor.takeoffs,
+                       command_count=executor.commands_received, emergency=bool(emergency_reason),
+                       emergency_reason=emergency_reason, mission_time_s=stamp.to_sec(),
+                       surface_type=SurfaceObservation.UNKNOWN if executor.surface_type is None
+                       else executor.surface_type)
+    if executor.target_found_position_m is not None:
+        msg.target_position.x, msg.target_position.y = executor.target_found_position_m
+    msg.header.stamp, msg.header.frame_id = stamp, MAP_FRAME
+    return msg
+
+
+def base_link_transform(position_enu_m, yaw_rad, stamp):
+    """The map -> base_link TransformStamped of the UAV's pose."""
+    tf = TransformStamped()
+    tf.header.stamp, tf.header.frame_id, tf.child_frame_id = stamp, MAP_FRAME, "base_link"
+    tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = position_enu_m
+    tf.transform.rotation.z, tf.transform.rotation.w = math.sin(yaw_rad / 2.0), math.cos(yaw_rad / 2.0)
+    return tf
+
+
+def mission_view(executor, grid, vehicle_state, stamp):
+    """The rviz MarkerArray of the mission now: the live map, the target, the UAV and the status text."""
+    targets = grid.target_cells()
+    found = executor.exploration.target_found
+    text = status_text(executor.flight_state, executor.exploration.fraction, vehicle_state.battery_fraction, found)
+    return mission_markers(live_grid(grid, executor), targets[0] if targets else None, found,
+                           vehicle_state.position_enu_m, text, stamp)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Optional
 
-HOVER, LAND = 1, 4
+from uav4pe_environments.vocabulary import Action
 
 
 class PlannerWatchdog:
@@ -27,17 +27,17 @@ class PlannerWatchdog:
         self.stage = "ok"
         self.tripped_at_s = None
 
-    def check(self, now_s: float, airborne: bool) -> Optional[int]:
-        """The action the navigation must execute now on its own (HOVER or LAND), or None."""
+    def check(self, now_s: float, airborne: bool) -> Optional[Action]:
+        """The action the navigation must execute now on its own (Action.HOVER or Action.LAND), or None."""
         if self.stage == "ok":
             if airborne and now_s - self.last_command_s > self.timeout_s:
                 self.stage, self.tripped_at_s = "hovering", now_s
                 self.trips += 1
-                return HOVER
+                return Action.HOVER
             return None
         if self.stage == "hovering" and now_s - self.tripped_at_s >= self.hover_s:
             self.stage = "landing"
-            return LAND
+            return Action.LAND
         return None
 
     @property
