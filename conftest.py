@@ -10,6 +10,7 @@ import subprocess
 import time
 
 import pytest
+from uav4pe_environments.processes import stop_group
 
 
 def free_port():
@@ -67,12 +68,7 @@ def ros_master(tmp_path_factory):
         try:
             yield uri
         finally:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+            stop_group(proc, signal.SIGINT)
             log.close()
             for key, value in saved.items():
                 if value is None:
@@ -107,10 +103,6 @@ def spawn(ros_master):
     yield _spawn
     for proc in procs:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
+            os.killpg(proc.pid, signal.SIGINT)   # all at once, so that they shut down side by side
     for proc in procs:
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        stop_group(proc, signal.SIGINT)

@@ -11,6 +11,7 @@ import time
 import pytest
 
 from uav4pe_hardware.px4_emulator import EmulatorConfig, Px4Emulator
+from uav4pe_hardware.loopback import wait_until
 from uav4pe_hardware.mavlink_transport import SerialTransport
 
 
@@ -18,15 +19,6 @@ def _free_udp_port():
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         sock.bind(("127.0.0.1", 0))
         return sock.getsockname()[1]
-
-
-def _wait(predicate, timeout_s, what, period_s=0.05):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return
-        time.sleep(period_s)
-    pytest.fail("timed out after %.0f s waiting for %s" % (timeout_s, what))
 
 
 def _drain(proc, sink):
@@ -112,18 +104,18 @@ def test_real_mode_over_serial_preflight_takeoff_and_emergency_stop(spawn, rospy
     output = []
     threading.Thread(target=_drain, args=(proc, output), daemon=True).start()
     try:
-        _wait(lambda: "CLEARED FOR FLIGHT" in "".join(output), 60.0, "the preflight check")
-        _wait(lambda: actions.get_num_connections() > 0, 20.0, "the navigation node")
+        wait_until(lambda: "CLEARED FOR FLIGHT" in "".join(output), 60.0, "the preflight check")
+        wait_until(lambda: actions.get_num_connections() > 0, 20.0, "the navigation node")
         msg = Action(action=Action.EXPLORE, decision_number=1)
         actions.publish(msg)
-        _wait(lambda: emulator.state().armed and emulator.state().position_enu_m[2] > 1.0, 40.0, "take-off")
+        wait_until(lambda: emulator.state().armed and emulator.state().position_enu_m[2] > 1.0, 40.0, "take-off")
         assert emulator.state().mode == "OFFBOARD"
         assert emulator.state().vision_poses_received > 100     # mocap forwarded over the serial link
-        _wait(lambda: estop.get_num_connections() > 0, 10.0, "the emergency-stop subscriber")
+        wait_until(lambda: estop.get_num_connections() > 0, 10.0, "the emergency-stop subscriber")
         estop.publish(Empty())
-        _wait(lambda: emulator.state().mode == "AUTO.LAND", 5.0, "emergency landing")
-        _wait(lambda: not emulator.state().armed, 20.0, "touchdown and disarm")
-        _wait(lambda: safety and safety[-1] == "emergency stop", 5.0, "the safety topic")
+        wait_until(lambda: emulator.state().mode == "AUTO.LAND", 5.0, "emergency landing")
+        wait_until(lambda: not emulator.state().armed, 20.0, "touchdown and disarm")
+        wait_until(lambda: safety and safety[-1] == "emergency stop", 5.0, "the safety topic")
         time.sleep(2.0)
         assert not emulator.state().armed                       # the navigation cannot take off again
     finally:

@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from uav4pe_environments import resources
+from uav4pe_environments.processes import stop_group
 
 
 def default_config():
@@ -92,13 +93,8 @@ def take_screenshot(out_path, config=None, timeout_s=40.0, width=1280, height=10
         raise RuntimeError("rviz did not show the map within %.0f s" % timeout_s)
     finally:
         for proc in (rviz, xvfb):
-            if proc is not None and proc.poll() is None:
-                os.killpg(proc.pid, signal.SIGTERM)
-                try:
-                    proc.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    os.killpg(proc.pid, signal.SIGKILL)
-                    proc.wait()
+            if proc is not None:
+                stop_group(proc, signal.SIGTERM)
 
 
 def main(argv=None):

@@ -13,6 +13,8 @@ import subprocess
 import time
 from typing import Any, Dict, Iterable, Tuple
 
+from uav4pe_environments.processes import stop_group
+
 SEED_MODULUS = 2 ** 31
 
 
@@ -28,13 +30,7 @@ def free_port(kind=socket.SOCK_STREAM) -> int:
 
 def stop(proc: subprocess.Popen, timeout_s: float = 15.0) -> None:
     """SIGINT to the process group (roslaunch shuts its nodes down), SIGKILL if it does not end in time."""
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGINT)
-        try:
-            proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+    stop_group(proc, signal.SIGINT, timeout_s)
 
 
 def start_master(env: Dict[str, str], log_path: pathlib.Path) -> Tuple[subprocess.Popen, Dict[str, str]]:
