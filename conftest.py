@@ -14,6 +14,8 @@ import time
 import pytest
 from hypothesis import settings
 
+from uav4pe_environments.processes import stop_group
+
 settings.register_profile("quick", max_examples=60, deadline=None)
 settings.register_profile("deep", max_examples=2000, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "quick"))
@@ -74,12 +76,7 @@ def ros_master(tmp_path_factory):
         try:
             yield uri
         finally:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+            stop_group(proc, signal.SIGINT)
             log.close()
             for key, value in saved.items():
                 if value is None:
@@ -114,10 +111,6 @@ def spawn(ros_master):
     yield _spawn
     for proc in procs:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
+            os.killpg(proc.pid, signal.SIGINT)   # all at once, so that they shut down side by side
     for proc in procs:
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        stop_group(proc, signal.SIGINT)
