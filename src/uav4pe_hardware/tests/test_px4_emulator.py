@@ -1,5 +1,4 @@
 """The PX4 emulator's rules, driven directly (no sockets) with an injected clock, and its command line."""
-import os
 import socket
 import subprocess
 import sys

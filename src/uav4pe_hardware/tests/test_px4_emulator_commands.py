@@ -235,7 +235,8 @@ def test_global_position_gps_altitude_and_home_agree_with_the_local_position():
     assert (gpi.lat, gpi.lon) == (pytest.approx(lat * 1e7, abs=2), pytest.approx(lon * 1e7, abs=2))
     assert gpi.alt == pytest.approx((488.0 + z) * 1000, abs=5) and gpi.relative_alt == pytest.approx(z * 1000, abs=5)
     assert (gps.lat, gps.lon, gps.fix_type) == (gpi.lat, gpi.lon, C.GPS_FIX_TYPE_3D_FIX)
-    assert alt.altitude_amsl == pytest.approx(488.0 + z, abs=0.01) and alt.altitude_relative == pytest.approx(z, abs=0.01)
+    assert alt.altitude_amsl == pytest.approx(488.0 + z, abs=0.01)
+    assert alt.altitude_relative == pytest.approx(z, abs=0.01)
     status = rig.messages("SYS_STATUS")[-1]
     gps_bit = C.MAV_SYS_STATUS_SENSOR_GPS
     assert status.onboard_control_sensors_present & gps_bit and status.onboard_control_sensors_health & gps_bit

@@ -46,7 +46,8 @@ def test_real32_parameters_and_the_whole_list_in_px4_order():
     values = rig.messages("PARAM_VALUE")
     names = [m.param_id for m in values]
     assert names == sorted(names) and len(names) == len(rig.emulator.params)
-    assert [m.param_index for m in values] == list(range(len(names))) and {m.param_count for m in values} == {len(names)}
+    assert [m.param_index for m in values] == list(range(len(names)))
+    assert {m.param_count for m in values} == {len(names)}
     rig.messages(clear=True)
     rig.send(rig.companion.decoded(C.MAVLink_param_request_read_message(1, 1, b"", 3)))
     assert rig.messages("PARAM_VALUE")[0].param_id == names[3]

@@ -14,6 +14,7 @@ from typing import Callable, Dict, Optional, Tuple
 from pymavlink.dialects.v20 import common as mavlink2
 
 from uav4pe_environments import frames
+from uav4pe_environments import vocabulary as V
 from uav4pe_hardware import px4_modes
 from .geodesy import valid_lat_lon
 from .modes import GLOBAL_RELATIVE_FRAMES, finite, mode_name_px4
@@ -25,7 +26,7 @@ TAKEOFF_HEIGHT_M = 0.2     # above this the vehicle counts as flying (the uavasr
 GROUND_HEIGHT_M = 0.05
 MANUAL_MODES = (px4_modes.MAIN_MANUAL, px4_modes.MAIN_ALTCTL, px4_modes.MAIN_POSCTL, px4_modes.MAIN_ACRO,
                 px4_modes.MAIN_STABILIZED, px4_modes.MAIN_RATTITUDE)
-CAN_NOT_ARM_IN = ("AUTO.LAND", "AUTO.RTL")
+CAN_NOT_ARM_IN = (V.MODE_AUTO_LAND, V.MODE_AUTO_RTL)
 
 
 def c_int(value: float) -> int:
@@ -328,7 +329,7 @@ class Commander:
         available = not name.startswith("UNKNOWN") and main_mode not in MANUAL_MODES   # no RC: no manual modes
         if main_mode == px4_modes.MAIN_OFFBOARD:
             available = self.offboard_available(now)
-        if name == "AUTO.MISSION":
+        if name == V.MODE_AUTO_MISSION:
             available = bool(v.missions.items)
         if not available:
             v.statustext(R.MAV_SEVERITY_CRITICAL, "Switching to %s is currently not available"
@@ -336,7 +337,7 @@ class Commander:
             return R.MAV_RESULT_TEMPORARILY_REJECTED
         if name != v.mode:
             self.switch_mode(name)
-            if v.failsafe and name not in ("AUTO.LOITER", "AUTO.LAND"):
+            if v.failsafe and name not in (V.MODE_AUTO_LOITER, V.MODE_AUTO_LAND):
                 v.failsafe = ""        # the user took over
         return R.MAV_RESULT_ACCEPTED
 
@@ -347,11 +348,11 @@ class Commander:
         nav = v.navigator
         if hold:
             nav.hold_here()
-        if name == "AUTO.TAKEOFF":
+        if name == V.MODE_AUTO_TAKEOFF:
             nav.start_takeoff(v.home_enu[2] + v.params["MIS_TAKEOFF_ALT"])
-        elif name == "AUTO.RTL":
+        elif name == V.MODE_AUTO_RTL:
             nav.start_rtl()
-        elif name == "AUTO.MISSION":
+        elif name == V.MODE_AUTO_MISSION:
             nav.mission.restart_item()
         v.log("mode %s" % name)
 
@@ -360,7 +361,7 @@ class Commander:
         """Offboard loss (PX4 measures COM_OF_LOSS_T on the companion's clock)."""
         v = self.v
         if v.armed and v.main_mode == px4_modes.MAIN_OFFBOARD and not self.offboard_available(now):
-            self.switch_mode("AUTO.LOITER")
+            self.switch_mode(V.MODE_AUTO_LOITER)
             v.failsafe = "offboard_loss"
             self.failsafe_sim_s = v.sim_time_s
             v.statustext(R.MAV_SEVERITY_CRITICAL, "Failsafe: offboard signal lost, holding")
@@ -368,9 +369,9 @@ class Commander:
     def physics_rules(self) -> None:
         """Failsafe follow-up, battery warnings and actions, land detection and auto-disarm (physics time)."""
         v = self.v
-        if (v.failsafe == "offboard_loss" and v.mode == "AUTO.LOITER"
+        if (v.failsafe == "offboard_loss" and v.mode == V.MODE_AUTO_LOITER
                 and v.sim_time_s - self.failsafe_sim_s >= v.params["COM_FAIL_ACT_T"]):
-            self.switch_mode("AUTO.LAND")
+            self.switch_mode(V.MODE_AUTO_LAND)
             v.failsafe = "offboard_loss_land"
             v.statustext(R.MAV_SEVERITY_CRITICAL, "Failsafe: landing")
         self._battery_rules()
@@ -384,8 +385,8 @@ class Commander:
                      3: "Dangerous battery level! Landing"}
             v.statustext(R.MAV_SEVERITY_CRITICAL if level > 1 else R.MAV_SEVERITY_WARNING, texts[level])
             action = v.params["COM_LOW_BAT_ACT"]
-            if v.armed and v.in_air and level >= 2 and action in (2, 3) and v.mode != "AUTO.LAND":
-                self.switch_mode("AUTO.LAND")
+            if v.armed and v.in_air and level >= 2 and action in (2, 3) and v.mode != V.MODE_AUTO_LAND:
+                self.switch_mode(V.MODE_AUTO_LAND)
                 v.failsafe = "battery"
         if level > self.battery_warned or level == 0:
             self.battery_warned = level
@@ -418,7 +419,7 @@ class Commander:
     def landed_state(self) -> int:
         v = self.v
         if not v.in_air:
-            if v.armed and (v.mode == "AUTO.TAKEOFF" or v.dynamics.position_enu_m[2] > GROUND_HEIGHT_M):
+            if v.armed and (v.mode == V.MODE_AUTO_TAKEOFF or v.dynamics.position_enu_m[2] > GROUND_HEIGHT_M):
                 return R.MAV_LANDED_STATE_TAKEOFF
             return R.MAV_LANDED_STATE_ON_GROUND
         if v.navigator.landing():

@@ -11,6 +11,7 @@ import numpy as np
 from pymavlink.dialects.v20 import common as mavlink2
 
 from uav4pe_environments import frames
+from uav4pe_environments import vocabulary as V
 from uav4pe_hardware import px4_modes
 from .commander import Commander
 from .config import EmulatorConfig, EmulatorState
@@ -62,7 +63,7 @@ class Px4Emulator:
         self.sim_time_s = 0.0
         # vehicle state
         self.armed = False
-        self.main_mode, self.sub_mode = px4_modes.MODES["AUTO.LOITER"]
+        self.main_mode, self.sub_mode = px4_modes.MODES[V.MODE_AUTO_LOITER]
         self.in_air = False
         self.failsafe = ""
         self.battery_model = SitlBattery(cfg.battery_model, cfg.initial_battery, self.params)
@@ -255,7 +256,7 @@ class Px4Emulator:
         """MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN 1: the autopilot starts again where it stands; parameters and the
         stored mission survive (PX4 keeps them in flash)."""
         self._boot_wall_s = now
-        self.main_mode, self.sub_mode = px4_modes.MODES["AUTO.LOITER"]
+        self.main_mode, self.sub_mode = px4_modes.MODES[V.MODE_AUTO_LOITER]
         self.failsafe = ""
         nav = self.navigator
         nav.offboard, nav.last_setpoint_s, nav.cruise_override_mps = None, None, None

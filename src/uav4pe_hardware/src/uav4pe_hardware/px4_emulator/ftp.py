@@ -10,8 +10,8 @@ MAVProxy (which tries `@PARAM/param.pck` first) falls back to PARAM_REQUEST_LIST
 * any other opcode: NAK UnknownCommand; a size field over 239: NAK InvalidDataSize.
 
 Replies carry the request's sequence number + 1 and its opcode in req_opcode, and go to the requesting system and
-component; a repeated request (the sequence number and opcode of the last one answered) gets the same reply again. Requests
-addressed to another system or component (0 means any) are ignored.
+component; a repeated request (the sequence number and opcode of the last one answered) gets the same reply
+again. Requests addressed to another system or component (0 means any) are ignored.
 """
 import errno
 import struct

@@ -21,6 +21,8 @@ from typing import Dict, List, Optional
 
 from pymavlink.dialects.v20 import common as mavlink2
 
+from uav4pe_environments import vocabulary as V
+
 from .geodesy import valid_lat_lon
 from .modes import (DO_CHANGE_SPEED, GLOBAL_AMSL_FRAMES, GLOBAL_RELATIVE_FRAMES, NAV_DELAY, NAV_LAND,
                     NAV_RETURN_TO_LAUNCH, NAV_TAKEOFF, POSITION_COMMANDS)
@@ -136,7 +138,8 @@ class Missions:
 
     def _request(self, now: float) -> None:
         t = self._transfer
-        cls = mavlink2.MAVLink_mission_request_int_message if self._int_mode else mavlink2.MAVLink_mission_request_message
+        cls = (mavlink2.MAVLink_mission_request_int_message if self._int_mode
+               else mavlink2.MAVLink_mission_request_message)
         self.out.emit(cls(t["system"], t["component"], t["next"], t["type"]))
         t["asked_s"] = now
 
@@ -280,10 +283,10 @@ class Missions:
             return mavlink2.MISSION_STATE_COMPLETE
         if not self.started:
             return mavlink2.MISSION_STATE_NOT_STARTED
-        return mavlink2.MISSION_STATE_ACTIVE if self.out.mode == "AUTO.MISSION" else mavlink2.MISSION_STATE_PAUSED
+        return mavlink2.MISSION_STATE_ACTIVE if self.out.mode == V.MODE_AUTO_MISSION else mavlink2.MISSION_STATE_PAUSED
 
     def current_message(self):
-        mode = 1 if self.out.mode == "AUTO.MISSION" else 2
+        mode = 1 if self.out.mode == V.MODE_AUTO_MISSION else 2
         return mavlink2.MAVLink_mission_current_message(self.current_seq, len(self.items), self.mission_state(), mode)
 
     def _send_current(self) -> None:

@@ -25,6 +25,7 @@ from typing import Optional, Tuple
 from pymavlink.dialects.v20 import common as mavlink2
 
 from uav4pe_environments import frames
+from uav4pe_environments import vocabulary as V
 from uav4pe_hardware import px4_modes
 
 Vector = Tuple[float, float, float]
@@ -235,19 +236,19 @@ class Navigator:
             return
         d.set_armed(True)
         mode = v.mode
-        if mode == "OFFBOARD" and self.offboard is not None:
+        if mode == V.MODE_OFFBOARD and self.offboard is not None:
             self._offboard(dt)
-        elif mode == "AUTO.TAKEOFF":
+        elif mode == V.MODE_AUTO_TAKEOFF:
             target = (self.hold_enu[0], self.hold_enu[1], self.takeoff_alt_m)
             self.fly_to(target, self.hold_yaw, self.cruise_speed(), v.params["MPC_TKO_SPEED"])
             if abs(d.position_enu_m[2] - self.takeoff_alt_m) <= v.params["NAV_MC_ALT_RAD"]:
-                v.commander.switch_mode("AUTO.LOITER", hold=False)
+                v.commander.switch_mode(V.MODE_AUTO_LOITER, hold=False)
                 self.hold_enu = target            # PX4 loiters at the take-off point, so the climb ends there
-        elif mode == "AUTO.LAND":
+        elif mode == V.MODE_AUTO_LAND:
             self.descend(self.hold_enu, self.hold_yaw)
-        elif mode == "AUTO.RTL":
+        elif mode == V.MODE_AUTO_RTL:
             self._rtl()
-        elif mode == "AUTO.MISSION":
+        elif mode == V.MODE_AUTO_MISSION:
             self.mission.step(dt)
         else:  # AUTO.LOITER, or OFFBOARD before its first setpoint
             speed = self.goal_speed_mps if self.goal_speed_mps else self.cruise_speed()
@@ -295,8 +296,8 @@ class Navigator:
 
     def landing(self) -> bool:
         mode = self.v.mode
-        return (mode == "AUTO.LAND" or (mode == "AUTO.RTL" and self.rtl_phase == "land")
-                or (mode == "AUTO.MISSION" and self.mission.landing))
+        return (mode == V.MODE_AUTO_LAND or (mode == V.MODE_AUTO_RTL and self.rtl_phase == "land")
+                or (mode == V.MODE_AUTO_MISSION and self.mission.landing))
 
 
 NAV_WAYPOINT = mavlink2.MAV_CMD_NAV_WAYPOINT
@@ -353,7 +354,7 @@ class MissionRunner:
             missions.item_reached(seq)
             if item.command == NAV_RETURN_TO_LAUNCH:
                 missions.finish()
-                v.commander.switch_mode("AUTO.RTL")
+                v.commander.switch_mode(V.MODE_AUTO_RTL)
                 return
             if not missions.advance():
                 self.nav.hold_here()
@@ -448,8 +449,9 @@ class MissionRunner:
 def mode_name_px4(main_mode: int, sub_mode: int) -> str:
     """PX4's own name of a mode, as its STATUSTEXTs spell it ("Switching to Offboard is currently not
     available")."""
-    names = {"MANUAL": "Manual", "ALTCTL": "Altitude", "POSCTL": "Position", "ACRO": "Acro", "OFFBOARD": "Offboard",
-             "STABILIZED": "Stabilized", "RATTITUDE": "Rattitude", "AUTO.TAKEOFF": "Takeoff", "AUTO.LOITER": "Hold",
-             "AUTO.MISSION": "Mission", "AUTO.RTL": "Return", "AUTO.LAND": "Land", "AUTO.READY": "Ready"}
+    names = {V.MODE_MANUAL: "Manual", V.MODE_ALTCTL: "Altitude", V.MODE_POSCTL: "Position", V.MODE_ACRO: "Acro",
+             V.MODE_OFFBOARD: "Offboard", V.MODE_STABILIZED: "Stabilized", V.MODE_RATTITUDE: "Rattitude",
+             V.MODE_AUTO_TAKEOFF: "Takeoff", V.MODE_AUTO_LOITER: "Hold", V.MODE_AUTO_MISSION: "Mission",
+             V.MODE_AUTO_RTL: "Return", V.MODE_AUTO_LAND: "Land", V.MODE_AUTO_READY: "Ready"}
     name = px4_modes.mode_name(main_mode, sub_mode)
     return names.get(name, name)

@@ -15,6 +15,7 @@ import numpy as np
 from pymavlink.dialects.v20 import common as mavlink2
 
 from uav4pe_environments import frames
+from uav4pe_environments import vocabulary as V
 from uav4pe_hardware import px4_modes
 
 c = mavlink2
@@ -244,7 +245,7 @@ class Telemetry:
 
     def _target(self):
         nav = self.v.navigator
-        sp = nav.offboard if self.v.mode == "OFFBOARD" else None
+        sp = nav.offboard if self.v.mode == V.MODE_OFFBOARD else None
         kind = sp.kind if sp is not None else "position"
         vector = nav.target_enu if kind in ("position", "velocity") else self.v.dynamics.velocity_enu_mps
         return ("position" if kind == "position" else "velocity"), vector, nav.target_yaw

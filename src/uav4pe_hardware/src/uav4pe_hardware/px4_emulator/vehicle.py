@@ -2,6 +2,8 @@
 SITL's battery simulator."""
 import math
 
+from uav4pe_environments import vocabulary as V
+
 GRAVITY_M_S2 = 9.80665
 
 
@@ -18,7 +20,7 @@ class DynamicsAdapter:
     def __init__(self, position_enu_m=(0.0, 0.0, 0.0)):
         from uav4pe_environments.dynamics import DynamicsParams, UavasrDynamics
         self._core = UavasrDynamics(DynamicsParams(auto_disarm_height_m=0.0), position_enu_m=position_enu_m,
-                                    start_armed=False, start_mode="OFFBOARD")
+                                    start_armed=False, start_mode=V.MODE_OFFBOARD)
         self._accel_enu = (0.0, 0.0, 0.0)
         # a position setpoint this far ahead makes the critically damped tracker move at the wanted speed
         self.lookahead_s = 2.0 / self._core.params.w0_xy
