@@ -126,11 +126,17 @@ def test_mavsdk_telemetry_topics_px4_streams_feed():
             for name in ("attitude_quaternion", "attitude_euler", "altitude", "odometry", "raw_gps", "gps_info",
                          "fixedwing_metrics", "heading", "battery", "landed_state", "position", "home"):
                 got[name] = await _first(getattr(telemetry, "subscribe_" + name), timeout_s=5.0, what=name)
+            action = ActionAsync(drone)                   # a plain disarm on the ground (NaN in param2..7)
+            await action.arm()
+            await action.disarm()
+            got["disarmed"] = not await _first(telemetry.subscribe_armed, lambda armed: not armed)
+            got["still_talking"] = await _first(telemetry.subscribe_landed_state)
         finally:
             mavsdk.destroy()
 
     with _emulator() as (emulator, port):
         _run(read(port), 60.0)
+        faults = emulator.state().handler_faults
     q = got["attitude_quaternion"]
     assert math.isclose(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, abs_tol=1e-4)
     assert got["altitude"].altitude_amsl_m == pytest.approx(HOME[2], abs=0.01)
@@ -140,6 +146,7 @@ def test_mavsdk_telemetry_topics_px4_streams_feed():
     assert got["fixedwing_metrics"].groundspeed_m_s == pytest.approx(0.0, abs=0.01)   # VFR_HUD
     assert got["battery"].remaining_percent == pytest.approx(100.0)
     assert got["landed_state"].name == "ON_GROUND"
+    assert got["disarmed"] and got["still_talking"].name == "ON_GROUND" and faults == 0
 
 
 def test_mavsdk_param_get_set_round_trip_int_and_float():
