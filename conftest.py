@@ -3,10 +3,10 @@ process spawner that never leaves a process behind.
 
 Each test session starts its own master (never the fixed 11311), so two test runs can share the machine.
 
-Hypothesis profiles (property tests take their number of examples from the profile, never from the test):
-``quick`` (the default, what the test command runs: 150 examples per property, derandomized so that a run is
-repeatable) and ``deep`` (5000 examples per property, a fresh random search each run; a failure prints the
-``@reproduce_failure`` blob). Choose with ``HYPOTHESIS_PROFILE=deep ./test.sh -k properties``.
+Hypothesis profiles (property tests take their number of examples from the profile, never from the test), named
+by HYPOTHESIS_PROFILE: ``quick`` (the default, what the test command runs: 150 examples per property,
+derandomized so that a run is repeatable) and ``deep`` (5000 examples per property, a fresh random search each
+run; a failure prints the ``@reproduce_failure`` blob), e.g. ``HYPOTHESIS_PROFILE=deep ./test.sh -k properties``.
 """
 import os
 import signal
@@ -16,6 +16,8 @@ import time
 
 import pytest
 from hypothesis import HealthCheck, settings
+
+from uav4pe_environments.processes import stop_group
 
 HYPOTHESIS_PROFILES = {
     "quick": dict(max_examples=150, derandomize=True, database=None),
@@ -87,12 +89,7 @@ def ros_master(tmp_path_factory):
         try:
             yield uri
         finally:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+            stop_group(proc, signal.SIGINT)
             log.close()
             for key, value in saved.items():
                 if value is None:
@@ -127,10 +124,6 @@ def spawn(ros_master):
     yield _spawn
     for proc in procs:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
+            os.killpg(proc.pid, signal.SIGINT)   # all at once, so that they shut down side by side
     for proc in procs:
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        stop_group(proc, signal.SIGINT)

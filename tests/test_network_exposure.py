@@ -1,6 +1,7 @@
-"""Network exposure: env.sh puts ROS on loopback unless the user chose an address, and during a launch of each mode
-with its default arguments no process of the launch listens on anything but loopback (TCP servers and bound UDP
-sockets: the master, rosout, every node's XML-RPC and TCPROS servers, the MAVLink link and the PX4 emulator)."""
+"""Network exposure: the environment (env.sh, through uav4pe_environments' catkin environment hook) puts ROS on
+loopback unless the user chose an address, and during a launch of each mode with its default arguments no process
+of the launch listens on anything but loopback (TCP servers and bound UDP sockets: the master, rosout, every node's
+XML-RPC and TCPROS servers, the MAVLink link and the PX4 emulator)."""
 import ipaddress
 import os
 import pathlib
@@ -34,8 +35,8 @@ def test_env_sets_loopback_unless_the_user_chose_an_address():
     assert chosen["ROS_IP"] == "10.1.2.3" and "ROS_HOSTNAME" not in chosen
     named = _env_after_sourcing({"ROS_HOSTNAME": "uav.local"})
     assert named["ROS_HOSTNAME"] == "uav.local" and "ROS_IP" not in named
-    own_etc = _env_after_sourcing({"ROS_ETC_DIR": "/opt/my-ros-etc"})
-    assert own_etc["ROS_ETC_DIR"] == "/opt/my-ros-etc"
+    # the system's environment hook sets ROS_ETC_DIR to /etc/ros; the workspace's hook comes after it
+    assert _env_after_sourcing({"ROS_ETC_DIR": "/etc/ros"})["ROS_ETC_DIR"] == env["ROS_ETC_DIR"]
 
 
 def listening(root):

@@ -14,8 +14,9 @@ from uav4pe_environments.battery import BatteryParams
 from uav4pe_environments.maps import BOUNDARY, SAFE, MapError, map_from_symbols
 from uav4pe_environments.vehicle import EmulatedVehicle, VehicleState
 from uav4pe_navigation.config import NavigationConfig
-from uav4pe_navigation.executor import LAND, LANDED, ActionExecutor
+from uav4pe_navigation.executor import ActionExecutor
 from uav4pe_environments.geometry import cell_to_world, world_to_cell
+from uav4pe_environments.vocabulary import Action, FlightState
 
 
 @st.composite
@@ -78,9 +79,9 @@ def fly_mission(grid, sequence, strategy, pose_cell, initial, endurance):
     for action, duration in sequence:
         executor.command(action, now)
         now, _ = fly(executor, vehicle, grid, now, duration)
-    executor.command(LAND, now)
+    executor.command(Action.LAND, now)
     now, landed = fly(executor, vehicle, grid, now, 180.0,
-                      until=lambda: executor.landed and executor.flight_state == LANDED)
+                      until=lambda: executor.landed and executor.flight_state == FlightState.LANDED)
     assert landed, "Land did not end landed within 180 s"
     dyn = vehicle.dynamics
     assert not dyn.armed

@@ -4,8 +4,9 @@ The C++ rosout of Debian's ros_comm 1.15 binds its TCPROS server to 0.0.0.0 what
 (rospy binds to them), which leaves one port of every launch open to the network. This node does rosout's job
 with rospy: it subscribes to ``/rosout`` (rosgraph_msgs/Log), republishes every message on ``/rosout_agg`` and
 appends one line per message to ``rosout.log`` in the ROS log folder of the run (rotated at 100 MB, as rosout
-does). ``env.sh`` points ``ROS_ETC_DIR`` at this package's ``ros_etc/roscore.xml``, which starts it in place of
-the C++ rosout whenever roslaunch, roscore or rostest start a master.
+does). The package's environment hook (``env-hooks/20.uav4pe_network.sh.em``, sourced by ``setup.bash`` and so by
+``env.sh``) points ``ROS_ETC_DIR`` at its ``ros_etc/roscore.xml``, which starts this node in place of the C++
+rosout whenever roslaunch, roscore or rostest start a master.
 
 Topics: subscribes ``/rosout``; publishes ``/rosout_agg``. No parameters.
 """
