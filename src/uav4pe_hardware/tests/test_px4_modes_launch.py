@@ -6,7 +6,6 @@ import json
 import os
 import socket
 import threading
-import time
 
 import pytest
 
@@ -89,7 +88,7 @@ class MocapPublisher:
 
 def test_real_mode_over_serial_preflight_takeoff_and_emergency_stop(spawn, rospy_node, tmp_path):
     from std_msgs.msg import Empty, String
-    from uav4pe_msgs.msg import Action
+    from uav4pe_msgs.msg import Action, VehicleCommand
     master, slave = os.openpty()
     emulator = Px4Emulator(EmulatorConfig(url="serial:///dev/null:921600"),
                            transport=SerialTransport.from_fd(master, 921600, "pty master")).start()
@@ -116,7 +115,12 @@ def test_real_mode_over_serial_preflight_takeoff_and_emergency_stop(spawn, rospy
         wait_until(lambda: emulator.state().mode == "AUTO.LAND", 5.0, "emergency landing")
         wait_until(lambda: not emulator.state().armed, 20.0, "touchdown and disarm")
         wait_until(lambda: safety and safety[-1] == "emergency stop", 5.0, "the safety topic")
-        time.sleep(2.0)
+        # the navigation, still exploring, tries to take off again (an arm request a second): the safety layer
+        # refuses each one before it reaches the autopilot, which stays disarmed
+        arm_requests = []
+        rospy_node.Subscriber("/mavlink/command", VehicleCommand,
+                              lambda m: arm_requests.append(m) if m.arm_request == VehicleCommand.ARM else None)
+        wait_until(lambda: len(arm_requests) >= 2, 30.0, "the navigation asking to arm again")
         assert not emulator.state().armed                       # the navigation cannot take off again
     finally:
         mocap.stop()

@@ -10,3 +10,4 @@ string mode                         # PX4 flight mode (uav4pe_environments.vocab
 bool landed                         # true when on the ground (altitude 0)
 float64 battery_fraction            # remaining battery charge, 0..1
 float64 armed_time_s                # total seconds armed since the emulator started
+bool link_lost                      # true while the autopilot link is lost (MAVLink bridge); the emulator never sets it

@@ -78,8 +78,10 @@
     <arg name="max_frame_age_s" value="0.5"/>
   </include>
 
+  <!-- Never required: if the planner dies the navigation and the vehicle side keep running; the navigation's
+       watchdog hovers, lands on the nearest safe cell and ends the mission (endReason planner_lost). -->
   <node if="$(arg planner)" pkg="uav4pe_mission_planner" type="mission_planner" name="uav4pe_mission_planner"
-        output="log" required="true">
+        output="log" required="false">
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="planning_period_s" value="$(arg planning_period)"/>

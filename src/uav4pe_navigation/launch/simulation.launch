@@ -17,7 +17,6 @@
   <arg name="battery_model" default="draining" doc="emulator battery: draining (600 s endurance) or constant"/>
   <arg name="planner" default="true" doc="start the mission planner (false: actions come from elsewhere)"/>
   <arg name="end_with_mission" default="true" doc="end the launch when the mission ends (navigation required)"/>
-  <arg name="planner_required" default="true" doc="end the launch if the planner dies"/>
   <arg name="vision" default="true" doc="run the emulated camera and the vision node, and let the camera find the target (target_detection vision); false: reaching the target cell finds it"/>
   <arg name="camera_rate" default="2.5" doc="camera frames per second of sim time (every other navigation tick; uav4pe_vision.in_the_loop.DEFAULT_RATE_HZ, as the headless simulator)"/>
 
@@ -55,8 +54,10 @@
     <arg name="seed" value="$(arg seed)"/>
   </include>
 
+  <!-- Never required: if the planner dies the navigation and the vehicle side keep running; the navigation's
+       watchdog hovers, lands on the nearest safe cell and ends the mission (endReason planner_lost). -->
   <node if="$(arg planner)" pkg="uav4pe_mission_planner" type="mission_planner" name="uav4pe_mission_planner"
-        output="log" required="$(arg planner_required)">
+        output="log" required="false">
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="planning_period_s" value="$(arg planning_period)"/>

@@ -12,8 +12,8 @@ from uav4pe_environments.vehicle import EmulatedVehicle, VehicleState
 from uav4pe_environments.vocabulary import Action, FlightState
 from uav4pe_navigation.config import NavigationConfig
 from uav4pe_navigation.executor import ActionExecutor
-from uav4pe_navigation.mission import (EXPLORED_AND_LANDED, MAX_RUN_TIME, SILENT_PLANNER_WAIT_S, Decision,
-                                       LoopSettings, MissionLoop, PolicyDecisions, VisionObservation)
+from uav4pe_navigation.mission import (EXPLORED_AND_LANDED, MAX_RUN_TIME, PLANNER_LOST, SILENT_PLANNER_WAIT_S,
+                                       Decision, LoopSettings, MissionLoop, PolicyDecisions, VisionObservation)
 from uav4pe_navigation.mission_setup import MissionSetupError
 from uav4pe_navigation.recorder import MissionRecorder
 
@@ -26,6 +26,7 @@ class FakeExecutor:
     def __init__(self, target_detection="position", loop_rate_hz=5.0):
         self.config = SimpleNamespace(loop_rate_hz=loop_rate_hz, target_detection=target_detection)
         self.flight_state = int(FlightState.LANDED)
+        self.landed = True
         self.mission_complete = False
         self.battery_emergency = False
         self.calls = []
@@ -139,7 +140,8 @@ def test_end_conditions():
 
     executor = FakeExecutor()
     finished = []
-    rec = SimpleNamespace(sample=lambda position, battery: None, finish=lambda *args: finished.append(args))
+    rec = SimpleNamespace(sample=lambda position, battery: None,
+                          finish=lambda *args, **options: finished.append(args + (options,)))
     loop = MissionLoop(executor, rec, 60.0)
     loop.apply_decision = lambda now_s, decision: None
     assert loop.tick(0.0, STILL, Answering()) is None
@@ -147,7 +149,7 @@ def test_end_conditions():
     assert loop.tick(0.2, STILL, Answering()) == EXPLORED_AND_LANDED
     assert executor.calls[-1] == ("update", 0.0)   # the ending tick does nothing more
     loop.finish(0.2, EXPLORED_AND_LANDED, 3.0)
-    assert finished == [(0.2, EXPLORED_AND_LANDED, executor, 3.0, None)]
+    assert finished == [(0.2, EXPLORED_AND_LANDED, executor, 3.0, None, {"planner_lost_at_s": None})]
 
 
 def test_silent_planner_makes_the_uav_hover_then_land_on_a_safe_cell():
@@ -162,11 +164,18 @@ def test_silent_planner_makes_the_uav_hover_then_land_on_a_safe_cell():
     reasons = []
     for index in itertools.count():
         now = loop.tick_time_of(index)
-        if now > 120.0:
-            break
+        assert now <= 120.0, "the mission did not end after the failsafe landing"
         reasons.append(loop.emergency_reason)
-        assert loop.tick(now, vehicle.state(now), source) is None
+        end = loop.tick(now, vehicle.state(now), source)
+        if end is not None:
+            break
         vehicle.advance(10)
+    # landed with the planner still silent: the mission ends, and the result says the planner was lost and when
+    assert end == PLANNER_LOST and executor.landed and now < 120.0
+    result = loop.finish(now, end, flight_time_s=vehicle.dynamics.armed_time_s)
+    assert result.endReason == PLANNER_LOST and result.plannerLostAt_s == 50.2
+    assert any(p.startswith("the planner was lost at 50.2 s") for p in result.problems)
+    assert [e["found_at_s"] for e in rec.log.events if e["event"] == "planner_lost"] == [50.2]
     failsafes = [(e["t"], e["action"]) for e in rec.log.events if e["event"] == "planner_failsafe"]
     # 3 periods after the last decision (20 s): hover; 5 s later: land
     assert failsafes == [(50.2, Action.HOVER), (55.2, Action.LAND)]
@@ -176,7 +185,8 @@ def test_silent_planner_makes_the_uav_hover_then_land_on_a_safe_cell():
     x, y, _ = vehicle.dynamics.position_enu_m
     assert grid.cells[world_to_cell(x, y, grid.cell_size_m, grid.start_cell)] == SAFE
     # while the failsafe is active the loop does not hold the mission up waiting for the planner
-    assert [wait for t, _, wait in source.asks if t >= 60.0] == [SILENT_PLANNER_WAIT_S] * 7
+    waits = [wait for t, _, wait in source.asks if t >= 60.0]
+    assert waits and set(waits) == {SILENT_PLANNER_WAIT_S}
     # the failsafe commands are the navigation's own: not planner decisions
     assert rec.sequence == [2, 2, 2] and executor.commands_received == 5
 
@@ -237,3 +247,19 @@ def test_settings_from_parameters_and_decisions_off_the_tick_grid():
         MissionLoop(FakeExecutor(), recorder(), 60.0, LoopSettings(planning_period_s=1.1))
     with pytest.raises(MissionSetupError, match="whole numbers of navigation ticks"):
         MissionLoop(FakeExecutor(), recorder(), 60.0, LoopSettings(first_decision_s=0.1))
+
+
+def test_a_planner_that_never_answers_ends_a_mission_that_never_flew():
+    grid = load_map("map-16A")
+    config = NavigationConfig()
+    vehicle = EmulatedVehicle(config.dynamics, config.battery)
+    rec = recorder(600.0)
+    executor = ActionExecutor(grid, vehicle, config, emit=rec.log)
+    loop = MissionLoop(executor, rec, 600.0, LoopSettings(), warn=[].append)
+    end, now = run(loop, Answering(silent_from_s=0.0), state=vehicle.state(0.0))
+    # on the ground the watchdog never trips; 3 silent periods later there is nothing more to wait for
+    assert end == PLANNER_LOST and now == pytest.approx(30.2)
+    result = loop.finish(now, end, flight_time_s=0.0)
+    assert result.plannerLostAt_s == 30.0 and result.takeoffsCount == 0
+    assert result.notFlownReason == "the planner never commanded a flight (Hover, Explore or Inspect)"
+    assert result.to_record()["notFlownReason"] == result.notFlownReason

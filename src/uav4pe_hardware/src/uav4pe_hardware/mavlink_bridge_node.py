@@ -20,6 +20,10 @@ Parameters
   ~connect_timeout_s (30.0), ~speed (1.0), ~publish_clock (true), ~status_rate_hz (5.0), ~pose_rate_hz (30.0).
   ~geofence_side_m (4.0; 0 disables), ~geofence_max_height_m (2.5), ~geofence_centre_x (0.0), ~geofence_centre_y
       (0.0): the flying area; leaving it lands the UAV and blocks further take-offs.
+  ~command_timeout_s (10.0 wall seconds; 0: never): with no navigation command for that long (the navigation
+      died, or hangs) the bridge stops streaming setpoints, so that PX4's offboard-loss failsafe takes over (hold
+      COM_FAIL_ACT_T, then land in place) instead of the UAV holding the last setpoint until its battery runs out.
+      Longer than the navigation's own waits for a due planner decision or camera frame (5 s each by default).
   ~forward_mocap (false): subscribe ~mocap and forward it.
   ~preflight (false): before the mission clock starts, run the uav4pe-preflight checks (with the mocap stream when
       ~forward_mocap) and exit with the report if the flight is not cleared. ~preflight_min_battery (the manifest's
@@ -49,8 +53,11 @@ class MavlinkBridge:
     """Callbacks convert and hand over; the main loop owns the clock and publishing."""
 
     def __init__(self, vehicle: MavlinkVehicle, speed: float, publish_clock: bool, status_rate_hz: float,
-                 pose_rate_hz: float, forward_mocap: bool, mocap_monitor=None):
+                 pose_rate_hz: float, forward_mocap: bool, mocap_monitor=None, command_timeout_s: float = 10.0):
         self.vehicle = vehicle
+        self.command_timeout_s = command_timeout_s
+        self._last_command_wall_s = None   # time.monotonic() of the last navigation command
+        self._stream_stopped = False
         self.link = vehicle.link
         self.speed = speed
         self.status_rate_hz = status_rate_hz
@@ -80,6 +87,9 @@ class MavlinkBridge:
             rospy.logwarn_throttle(5.0, "mavlink bridge: rejected a VehicleCommand with a bad field")
             return
         vehicle = self.vehicle
+        with self._lock:
+            self._last_command_wall_s = time.monotonic()
+            self._stream_stopped = False
         # order matters for PX4: setpoint first (the stream must run before OFFBOARD), then mode, then arming
         if msg.setpoint_type == VehicleCommand.SETPOINT_POSITION:
             vehicle.send_position_target(p.x, p.y, p.z, msg.yaw_rad)
@@ -106,6 +116,20 @@ class MavlinkBridge:
         rospy.logwarn("mavlink bridge: EMERGENCY STOP (%s)" % ("landing now" if done == "land" else
                                                                "forced disarm"))
 
+    def check_navigation(self, now_wall_s: float) -> bool:
+        """Stop the setpoint stream when the navigation has been silent for ~command_timeout_s (PX4's offboard-loss
+        failsafe then lands the UAV); True when it was stopped now."""
+        with self._lock:
+            last = self._last_command_wall_s
+            if (self.command_timeout_s <= 0 or last is None or self._stream_stopped
+                    or now_wall_s - last < self.command_timeout_s):
+                return False
+            self._stream_stopped = True
+        self.link.stop_setpoint_stream()
+        rospy.logwarn("mavlink bridge: no navigation command for %.1f s: setpoint stream stopped, the autopilot's "
+                      "offboard-loss failsafe takes over (PX4: hold, then land in place)" % (now_wall_s - last))
+        return True
+
     # --- publishing -----------------------------------------------------------------------------------------
     def publish_status(self, stamp, mission_s):
         t = self.link.telemetry()
@@ -114,7 +138,8 @@ class MavlinkBridge:
                                                                                                      0.0)
         status = VehicleStatus(yaw_rad=t.yaw_enu_rad if math.isfinite(t.yaw_enu_rad) else 0.0, armed=state.armed,
                                mode=state.mode, landed=t.landed_state == LANDED_ON_GROUND,
-                               battery_fraction=state.battery_fraction, armed_time_s=self.armed_time_s)
+                               battery_fraction=state.battery_fraction, armed_time_s=self.armed_time_s,
+                               link_lost=not state.connected)
         status.header.stamp, status.header.frame_id = stamp, MAP_FRAME
         status.position.x, status.position.y, status.position.z = x, y, z
         status.velocity.x, status.velocity.y, status.velocity.z = state.velocity_enu_m_s
@@ -159,6 +184,7 @@ class MavlinkBridge:
         next_status, next_pose, next_battery = 0.0, 0.0, 0.0
         last_mission = 0.0
         while not rospy.is_shutdown():
+            self.check_navigation(time.monotonic())
             mission_s = (time.monotonic() - wall0) * self.speed
             if self.link.telemetry().armed:
                 self.armed_time_s += mission_s - last_mission
@@ -219,7 +245,8 @@ def main(argv=None):
         from uav4pe_hardware.preflight import MocapMonitor
         monitor = MocapMonitor()
     bridge = MavlinkBridge(vehicle, speed, bool(rospy.get_param("~publish_clock", True)), status_rate_hz,
-                           float(rospy.get_param("~pose_rate_hz", 30.0)), forward_mocap, monitor)
+                           float(rospy.get_param("~pose_rate_hz", 30.0)), forward_mocap, monitor,
+                           command_timeout_s=float(rospy.get_param("~command_timeout_s", 10.0)))
     try:
         vehicle.connect(float(rospy.get_param("~connect_timeout_s", 30.0)))
     except Exception as err:  # no heartbeat / link error: say so and end the launch

@@ -14,7 +14,8 @@ Parameters
   ~state_period_s (float, 0.2): the navigation's tick; decision k observes the mission state stamped one tick
       before its due time (as the headless simulator does), waiting up to ~state_wait_s (2.0) wall seconds for it.
 Decisions stop after the configuration's nSteps. A configuration that does not load makes the node exit at once
-with the loader's message (the launch then stops, as the node is required).
+with the loader's message (the navigation loads the same configuration and stops the launch). The mode launch
+files do not require this node: when it dies the navigation's watchdog lands the UAV on a safe cell.
 """
 import math
 import sys

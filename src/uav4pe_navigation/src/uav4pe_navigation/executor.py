@@ -93,6 +93,8 @@ class ActionExecutor:
         # counters and times the metrics read
         self.takeoffs = 0
         self.takeoff_failures = 0
+        self.takeoff_problems: Dict[str, int] = {}   # why take-off attempts failed (see _takeoff_problem)
+        self.flight_commanded = False                # a Hover, Explore or Inspect arrived
         self.emergency_landings = 0
         self.unsafe_events = 0
         self.touchdowns: List[Tuple[float, Tuple[int, int], int]] = []
@@ -113,6 +115,7 @@ class ActionExecutor:
         self._now = now_s
         self.commands_received += 1
         self.current_action = action
+        self.flight_commanded = self.flight_commanded or action in (Action.HOVER, Action.EXPLORE, Action.INSPECT)
         self._emit("command", action=action, name=name)
         if self._emergency:
             self._deferred = action
@@ -370,8 +373,10 @@ class ActionExecutor:
             if attempt_start is None or self._now - attempt_start >= fg.arm_timeout_s:
                 if attempt_start is not None:
                     self.takeoff_failures += 1
+                    problem = self._takeoff_problem()
+                    self.takeoff_problems[problem] = self.takeoff_problems.get(problem, 0) + 1
                     self._emit("takeoff_failed", reason="not armed in OFFBOARD after %.1f s" % fg.arm_timeout_s,
-                               armed=self._vs.armed, mode=self._vs.mode)
+                               problem=problem, armed=self._vs.armed, mode=self._vs.mode)
                 attempt_start = self._now
                 x, y, z = self._vs.position_enu_m
                 self._setpoint = ("pos", x, y, z)  # streamed from now on: PX4 wants setpoints before OFFBOARD
@@ -412,6 +417,32 @@ class ActionExecutor:
         self._emit("takeoff_complete", takeoffs=self.takeoffs)
         self._set_state(FlightState.HOVERING)
         return True
+
+    def _takeoff_problem(self) -> str:
+        """Why a take-off attempt did not get the UAV armed in OFFBOARD, from what the vehicle reports."""
+        vs = self._vs
+        if not vs.connected:
+            return "link lost"
+        if vs.mode != MODE_OFFBOARD:
+            return "offboard refused (mode stayed %s)" % (vs.mode or "unknown")
+        return "arming refused"
+
+    @property
+    def not_flown_reason(self) -> Optional[str]:
+        """None once a take-off completed; else why the UAV never flew: the planner never asked for a flight, the
+        take-offs failed (link lost, OFFBOARD refused, arming refused: the most frequent problem), the battery was
+        too low, or the mission ended during the first take-off."""
+        if self.takeoffs:
+            return None
+        if not self.flight_commanded:
+            return "the planner never commanded a flight (Hover, Explore or Inspect)"
+        if self.takeoff_problems:
+            problem, count = max(self.takeoff_problems.items(), key=lambda item: item[1])
+            return "%s (%d failed take-off attempt%s)" % (problem, self.takeoff_failures,
+                                                          "" if self.takeoff_failures == 1 else "s")
+        if self.takeoff_locked:
+            return "battery too low to take off"
+        return "the mission ended before the first take-off completed"
 
     def _stream_setpoint_now(self) -> None:
         sp = self._setpoint

@@ -28,7 +28,13 @@ timeToFullExploration_s     time when the last cell was explored, or null
 unsafeEvents                safety-monitor violations (over a boundary cell, touchdown off a safe cell): always 0
 missionTime_s               simulated time when the run ended
 maxRunTime_s                the run-time limit
-endReason                   "explored_and_landed" or "max_run_time"
+endReason                   "explored_and_landed", "max_run_time", or "planner_lost" (no planner action for
+                            planner_timeout_periods periods: the failsafe landed the UAV on a safe cell and the
+                            mission ended; ROS modes)
+plannerLostAt_s             with "planner_lost": when the navigation found the planner silent, else null
+notFlownReason              null once a take-off completed; else why the UAV never flew ("offboard refused (mode
+                            stayed AUTO.LOITER) (12 failed take-off attempts)", "arming refused", "link lost",
+                            "the planner never commanded a flight ...", "battery too low to take off", ...)
 strategy                    exploration strategy variant ("paper" or "as_run")
 batteryModel                "draining" or "constant"
 navigationSettings          the navigation settings preset name or file
@@ -88,6 +94,8 @@ class MissionResult:
     navigationSettings: str
     decisionPeriod_s: float
     treeQueriesTotal: int = 0
+    plannerLostAt_s: Optional[float] = None
+    notFlownReason: Optional[str] = None
     eventLog: Optional[str] = None
     type: str = "simulation"
     timing: Dict[str, float] = dataclasses.field(default_factory=dict)
@@ -113,14 +121,29 @@ class MissionResult:
         for key in ("actionsToFullExploration", "fullyExplored", "flightTime_s", "pathLength_m", "lowestBattery",
                     "emergencyLandings", "timeToTarget_s", "timeToFullExploration_s", "unsafeEvents",
                     "missionTime_s", "maxRunTime_s", "endReason", "strategy", "batteryModel",
-                    "navigationSettings", "decisionPeriod_s", "treeQueriesTotal", "eventLog", "timing"):
+                    "navigationSettings", "decisionPeriod_s", "treeQueriesTotal", "plannerLostAt_s",
+                    "notFlownReason", "eventLog", "timing"):
             record[key] = data[key]
         return record
 
+    @property
+    def problems(self) -> List[str]:
+        """What makes the run not a success whatever it explored: it never flew, the planner was lost, or the
+        safety monitor counted unsafe events (empty for a mission that ran its course)."""
+        found = []
+        if self.notFlownReason:
+            found.append("the UAV never flew: " + self.notFlownReason)
+        if self.endReason == "planner_lost":
+            found.append("the planner was lost at %.1f s; the failsafe landed the UAV" % (self.plannerLostAt_s or 0.0))
+        if self.unsafeEvents:
+            found.append("%d unsafe event(s)" % self.unsafeEvents)
+        return found
+
     def summary(self) -> str:
-        return ("%s on %s, seed %d: %s after %.1f s; target found %s, explored %.2f %%, %d take-offs, %d actions %s; "
+        text = ("%s on %s, seed %d: %s after %.1f s; target found %s, explored %.2f %%, %d take-offs, %d actions %s; "
                 "flight %.1f s, path %.1f m, lowest battery %.0f %%, emergency landings %d, unsafe events %d"
                 % (self.conf, self.map, self.seed, self.endReason, self.missionTime_s,
                    "yes" if self.targetFound else "no", self.exploredArea, self.takeoffsCount, self.actionsTotal,
                    self.actionsCount, self.flightTime_s, self.pathLength_m, 100 * self.lowestBattery,
                    self.emergencyLandings, self.unsafeEvents))
+        return text + "".join("; %s" % problem for problem in self.problems)

@@ -14,7 +14,8 @@ vision results come from. What one tick does, in this order:
    at the tick that finds them;
 4. the planner watchdog (:class:`~uav4pe_navigation.watchdog.PlannerWatchdog`): while decisions are still
    expected, no decision for ``planner_timeout_periods`` periods with the UAV airborne makes the navigation hover,
-   and ``failsafe_hover_s`` later land on the nearest safe cell;
+   and ``failsafe_hover_s`` later land on the nearest safe cell. Once the UAV is landed (and disarmed) with the
+   planner still silent that long, the mission ends (``planner_lost``; the result says when it was found silent);
 5. vision: with a camera rate (``vision_rate_hz`` > 0) and the target found by vision, the first tick at or after
    each frame time applies that frame's results (a ROS source waits for them: ``first_vision_wait_s`` for the
    first, ``vision_wait_s`` later; after a timeout the loop warns and takes results as they come); without a
@@ -40,6 +41,7 @@ from uav4pe_navigation.watchdog import PlannerWatchdog
 
 EXPLORED_AND_LANDED = "explored_and_landed"
 MAX_RUN_TIME = "max_run_time"
+PLANNER_LOST = "planner_lost"
 #: with the failsafe active the planner is silent: do not hold the mission up waiting for it (wall seconds)
 SILENT_PLANNER_WAIT_S = 0.05
 
@@ -163,6 +165,7 @@ class MissionLoop:
         self.watchdog = PlannerWatchdog(settings.planning_period_s, settings.planner_timeout_periods,
                                         settings.failsafe_hover_s, start_s=settings.first_decision_s)
         self.decisions = 0              # decisions applied
+        self.planner_lost_at_s: Optional[float] = None
         self.vision_ticks = 0           # ticks that applied vision results
         self._last_frame: Optional[int] = None
         self.navigation_s = 0.0         # wall seconds spent in the executor
@@ -208,6 +211,8 @@ class MissionLoop:
                   self.settings.first_planner_wait_s if self.decisions == 0 else self.settings.planner_wait_s)
         for decision in decisions.take(now_s, due, executor.flight_state, wait_s):
             self.apply_decision(now_s, decision)
+        if self._planner_lost(now_s):
+            return PLANNER_LOST
         self._watch(now_s)
         if vision is not None:
             self._apply_vision(now_s, vision)
@@ -222,6 +227,23 @@ class MissionLoop:
         self.executor.command(action, now_s)
         self.watchdog.on_command(now_s)
         self.decisions += 1
+
+    def _planner_lost(self, now_s: float) -> bool:
+        """The planner has been silent for the watchdog's timeout while decisions are still expected, and the UAV
+        is on the ground (landed by the failsafe, or never airborne): nothing more can happen in this mission."""
+        watchdog, executor = self.watchdog, self.executor
+        silent_s = now_s - watchdog.last_command_s
+        if self.planner_done(now_s) or silent_s <= watchdog.timeout_s:
+            return False
+        if executor.flight_state != FlightState.LANDED or not executor.landed or executor.battery_emergency:
+            return False
+        self.planner_lost_at_s = (watchdog.tripped_at_s if watchdog.tripped_at_s is not None
+                                  else watchdog.last_command_s + watchdog.timeout_s)
+        self.warn("navigation: the planner has been silent since %.1f s and the UAV is landed: ending the mission"
+                  % watchdog.last_command_s)
+        self.recorder.log.add(now_s, "planner_lost", silent_since_s=round(watchdog.last_command_s, 3),
+                              found_at_s=round(self.planner_lost_at_s, 3))
+        return True
 
     def _watch(self, now_s: float) -> None:
         if self.planner_done(now_s):
@@ -264,4 +286,5 @@ class MissionLoop:
                timing: Optional[Dict[str, float]] = None):
         """The mission result (``MissionResult``); at the maximum run time the mission time is the run time."""
         end_s = self.max_run_time_s if reason == MAX_RUN_TIME else now_s
-        return self.recorder.finish(end_s, reason, self.executor, flight_time_s, timing)
+        return self.recorder.finish(end_s, reason, self.executor, flight_time_s, timing,
+                                    planner_lost_at_s=self.planner_lost_at_s if reason == PLANNER_LOST else None)

@@ -30,8 +30,9 @@ Parameters
   ~first_vision_wait_s = 60) for that frame's results; after a timeout the node warns and stops waiting.
   ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "").
   ~run_type (str, "simulation"): the result's type ("simulation", "emulation" or "real"; the CSV's type column).
-The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, or at the
-maximum run time, after writing the event log and the result. Bad parameters stop it at once, named.
+The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, at the
+maximum run time, or when the planner was lost and the failsafe landed the UAV, after writing the event log and
+the result. Bad parameters (an ~out that cannot be written included) stop it at once, named, before anything flies.
 """
 import os
 import queue
@@ -46,6 +47,7 @@ from uav4pe_msgs.msg import (Action, MarkerDetectionArray, MissionState, Surface
 from uav4pe_msgs.msg import Map as MapMsg
 from visualization_msgs.msg import MarkerArray
 
+from uav4pe_environments.output_paths import check_output_folder
 from uav4pe_environments.schedule import Periodic
 from uav4pe_navigation import ros_conversions as conv
 from uav4pe_navigation.executor import ActionExecutor
@@ -175,6 +177,7 @@ def main(argv=None):
 
     out = str(param("out", "")) or os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")), "runs")
     try:
+        check_output_folder(out, "~out")   # before anything flies, not when the result is written at the end
         setup = load_mission_setup(str(param("conf", "conf7.1")), str(param("map", "map-16A")), param("seed", 0),
                                    float(param("max_run_time", 0.0)) or None, str(param("navigation", "navigation")),
                                    target_detection=str(param("target_detection", "")))

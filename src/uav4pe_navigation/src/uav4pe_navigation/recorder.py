@@ -61,7 +61,7 @@ class MissionRecorder:
         self._last_position = tuple(position_enu_m)
 
     def finish(self, now_s: float, end_reason: str, executor, flight_time_s: float,
-               timing: Optional[Dict[str, float]] = None) -> MissionResult:
+               timing: Optional[Dict[str, float]] = None, planner_lost_at_s: Optional[float] = None) -> MissionResult:
         exploration = executor.exploration
         result = MissionResult(
             conf=self.conf, map=self.map_name, seed=self.seed, targetFound=int(exploration.target_found),
@@ -75,9 +75,12 @@ class MissionRecorder:
             missionTime_s=round(now_s, 3), maxRunTime_s=self.max_run_time_s, endReason=end_reason,
             strategy=self.strategy, batteryModel=self.battery_model, navigationSettings=self.navigation_name,
             decisionPeriod_s=self.decision_period_s, treeQueriesTotal=self.tree_queries, type=self.kind,
-            timing=dict(timing or {}))
+            timing=dict(timing or {}),
+            plannerLostAt_s=None if planner_lost_at_s is None else round(planner_lost_at_s, 3),
+            notFlownReason=executor.not_flown_reason)
         self.log.add(now_s, "run_end", reason=end_reason, explored_pct=result.exploredArea,
-                     target_found=result.targetFound, actions_total=result.actionsTotal)
+                     target_found=result.targetFound, actions_total=result.actionsTotal,
+                     problems=result.problems)
         result.events = self.log.events
         return result
 

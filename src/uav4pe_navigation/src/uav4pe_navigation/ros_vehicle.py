@@ -32,7 +32,8 @@ class RosEmulatorVehicle(Vehicle):
         if s is None:
             return VehicleState(now_s, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), False, "", 1.0, connected=False)
         return VehicleState(now_s, (s.position.x, s.position.y, s.position.z),
-                            (s.velocity.x, s.velocity.y, s.velocity.z), s.armed, s.mode, s.battery_fraction)
+                            (s.velocity.x, s.velocity.y, s.velocity.z), s.armed, s.mode, s.battery_fraction,
+                            connected=not s.link_lost)
 
     @property
     def armed_time_s(self):
