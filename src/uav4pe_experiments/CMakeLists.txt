@@ -6,7 +6,8 @@ catkin_python_setup()
 catkin_package()
 
 # The uav4pe-* commands: devel/bin for the source tree, <prefix>/bin in an install space (both on PATH via setup.bash).
-catkin_install_python(PROGRAMS scripts/uav4pe-sim scripts/uav4pe-experiments DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/uav4pe-sim scripts/uav4pe-experiments scripts/uav4pe-mission
+                      DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 # The 2022 reference data (result CSVs, original configurations and maps): package data, see paths.py.
 install(DIRECTORY data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

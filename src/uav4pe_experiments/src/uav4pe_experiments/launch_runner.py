@@ -87,4 +87,14 @@ def run_launch(spec, grid_map, workdir, launch_file: str, extra_args: Iterable[s
         tail = log_path.read_text(errors="replace")[-2000:]
         raise LaunchRunError("%s wrote no result (roslaunch exit %s); end of %s:\n%s"
                              % (label, launch.returncode, log_path, tail))
-    return json.loads(result_path.read_text()), workdir / "run.events.jsonl"
+    record = json.loads(result_path.read_text())
+    check_flown(record, label, log_path)
+    return record, workdir / "run.events.jsonl"
+
+
+def check_flown(record: Dict[str, Any], label: str, log_path) -> None:
+    """A run whose vehicle refused to fly (OFFBOARD or arming refused, link lost) is no data point: it fails, so
+    that the campaign reports it and ``--resume`` runs it again. A planner that chose not to fly is data."""
+    reason = record.get("notFlownReason")
+    if reason and not reason.startswith("the planner never commanded"):
+        raise LaunchRunError("%s did not fly: %s; log %s" % (label, reason, log_path))

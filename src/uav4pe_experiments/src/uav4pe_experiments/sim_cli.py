@@ -5,6 +5,8 @@
 
 Writes ``<out>/<conf>_<map>_seed<seed>.events.jsonl`` (one JSON event per line) and ``...result.json`` (the schema
 in uav4pe_navigation.metrics) and prints a short summary. Bad input: one line on stderr, exit status 2, no files.
+A mission that did not complete (the UAV never flew, or the safety monitor counted unsafe events): exit status 3,
+with the reason on stderr (the files are written).
 """
 from __future__ import annotations
 
@@ -57,6 +59,9 @@ def main(argv: Optional[List[str]] = None) -> int:
              result.eventLog.replace(".events.jsonl", ".result.json")))
     if "vision_s" in result.timing:
         print("of which vision in the loop (camera + detector): %.3f s" % result.timing["vision_s"])
+    if result.problems:  # never flew, planner lost, unsafe events: not a completed mission
+        print("uav4pe-sim: mission NOT completed: %s" % "; ".join(result.problems), file=sys.stderr)
+        return 3
     return 0
 
 

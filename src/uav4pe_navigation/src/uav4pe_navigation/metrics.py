@@ -61,6 +61,21 @@ from uav4pe_environments.vocabulary import N_ACTIONS
 SCHEMA_VERSION = 1
 
 
+def problems(record: Dict[str, Any]) -> List[str]:
+    """What makes a run not a success whatever it explored (empty for a mission that ran its course): the UAV
+    never flew, the planner was lost (the failsafe landed the UAV), or the safety monitor counted unsafe events.
+    Works on a result record (the result file's JSON object), so that the commands reading result files agree."""
+    found = []
+    if record.get("notFlownReason"):
+        found.append("the UAV never flew: " + record["notFlownReason"])
+    if record.get("endReason") == "planner_lost":
+        found.append("the planner was lost at %.1f s; the failsafe landed the UAV" % (record.get("plannerLostAt_s")
+                                                                                     or 0.0))
+    if record.get("unsafeEvents"):
+        found.append("%d unsafe event(s)" % record["unsafeEvents"])
+    return found
+
+
 def count_actions(sequence: List[int]) -> List[int]:
     counts = [0] * N_ACTIONS
     for action in sequence:
@@ -128,16 +143,8 @@ class MissionResult:
 
     @property
     def problems(self) -> List[str]:
-        """What makes the run not a success whatever it explored: it never flew, the planner was lost, or the
-        safety monitor counted unsafe events (empty for a mission that ran its course)."""
-        found = []
-        if self.notFlownReason:
-            found.append("the UAV never flew: " + self.notFlownReason)
-        if self.endReason == "planner_lost":
-            found.append("the planner was lost at %.1f s; the failsafe landed the UAV" % (self.plannerLostAt_s or 0.0))
-        if self.unsafeEvents:
-            found.append("%d unsafe event(s)" % self.unsafeEvents)
-        return found
+        """See :func:`problems`."""
+        return problems(self.to_record())
 
     def summary(self) -> str:
         text = ("%s on %s, seed %d: %s after %.1f s; target found %s, explored %.2f %%, %d take-offs, %d actions %s; "
