@@ -1,5 +1,4 @@
 """The analysis against the paper: Tables 4, 5 and A3 recomputed from the 2022 CSVs and read from the paper text."""
-import math
 import re
 
 import pandas as pd
@@ -8,34 +7,11 @@ import pytest
 from uav4pe_experiments import analyze, paths, report
 from uav4pe_experiments.analyze import AnalysisError
 from uav4pe_experiments.extract import CSV_COLUMNS
+from paper_text import PAPER, STATS, assert_as_printed, paper_table4, paper_tokens_after
 
-PAPER = paths.reference_dir() / 'uav4pe-paper.txt'
 CSVS = paths.legacy_csvs()
 needs_2022 = pytest.mark.skipif(len(CSVS) != 3 or not PAPER.is_file(),
                                 reason='the 2022 CSVs and the paper text are not beside the workspace')
-STATS = ('count', 'mean', 'std', 'min', '25%', '50%', '75%', 'max')
-
-
-def _paper_tokens_after(caption: str):
-    """Whitespace tokens of the paper text after the last occurrence of a table caption."""
-    text = PAPER.read_text(encoding='utf-8')
-    return text[text.rindex(caption) + len(caption):].split()
-
-
-def _number(token: str) -> float:
-    return math.nan if token == 'NaN' else float(token)
-
-
-def _decimals(token: str) -> int:
-    return len(token.split('.')[1]) if '.' in token else 0
-
-
-def _assert_as_printed(ours: float, token: str):
-    """Equal to the paper's value to the number of decimals the paper printed."""
-    if token == 'NaN':
-        assert math.isnan(ours)
-    else:
-        assert abs(ours - float(token)) <= 0.5 * 10 ** -_decimals(token) + 1e-9, (ours, token)
 
 
 @pytest.fixture(scope='module')
@@ -45,20 +21,17 @@ def data_2022():
 
 @needs_2022
 def test_table4_matches_the_paper(data_2022):
-    tokens = _paper_tokens_after('Table 4. Experiments summary')
-    start = next(i for i, t in enumerate(tokens) if t == 'count' and re.fullmatch(r'[\d.]+', tokens[i + 1]))
     ours = analyze.table4(data_2022)
     assert list(ours.columns) == list(analyze.NUMERIC_COLUMNS)
-    for row, stat in enumerate(STATS):
-        cells = tokens[start + 6 * row: start + 6 * row + 6]
-        assert cells[0] == stat
-        for column, token in zip(analyze.NUMERIC_COLUMNS, cells[1:]):
-            _assert_as_printed(ours.loc[stat, column], token)
+    printed = paper_table4()
+    assert len(printed) == 40
+    for (stat, column), token in printed.items():
+        assert_as_printed(ours.loc[stat, column], token)
 
 
 @needs_2022
 def test_table5_matches_the_paper(data_2022):
-    tokens = _paper_tokens_after('Table 5. Summary of mean result')
+    tokens = paper_tokens_after('Table 5. Summary of mean result')
     ours = analyze.table5(data_2022)
     position = tokens.index('map-16A')
     checked = 0
@@ -79,7 +52,7 @@ def test_table5_matches_the_paper(data_2022):
 
 @needs_2022
 def test_tableA3_matches_the_paper(data_2022):
-    tokens = _paper_tokens_after('Table A3. Total number of actions analysis of the configurations that yielded '
+    tokens = paper_tokens_after('Table A3. Total number of actions analysis of the configurations that yielded '
                                  'successful mission.')
     position = tokens.index('Type') + 1
     paper_rows = []
@@ -91,7 +64,7 @@ def test_tableA3_matches_the_paper(data_2022):
     assert len(paper_rows) == 17
     for row in paper_rows:
         for stat, token in zip(STATS, row[2:]):
-            _assert_as_printed(ours.loc[(row[0], row[1]), stat], token)
+            assert_as_printed(ours.loc[(row[0], row[1]), stat], token)
 
 
 @needs_2022
@@ -183,6 +156,9 @@ def test_report_writes_tables_figures_and_markdown(tmp_path):
     for name in pngs:
         assert f']({name})' in text
         assert (out / name).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    page = (out / 'report.html').read_text()
+    assert page.count('src="data:image/png;base64,') == 7 and page.count('<table>') >= 9
+    assert 'Figure 15a' in page and '<code>r.csv</code>' in page
     table = pd.read_csv(out / 'tableA3_actions_successful.csv')
     assert list(table['conf']) == ['conf7.1', 'conf7.1', 'conf8']  # by mean actions 40, 41, 42; conf0 left out
     assert not list(out.glob('.*'))  # no temporary files left
@@ -191,3 +167,14 @@ def test_report_writes_tables_figures_and_markdown(tmp_path):
 def test_conf_names_sort_numerically():
     assert analyze.conf_sort_key(['conf10', 'conf7.1', 'conf2', 'conf7', 'conf7.10', 'conf7.9', 'best']) == \
         ['conf2', 'conf7', 'conf7.1', 'conf7.9', 'conf7.10', 'conf10', 'best']
+
+
+@pytest.mark.skipif(len(CSVS) != 3, reason='the 2022 CSVs are missing')
+def test_figure19_comes_from_the_five_folders_the_notebook_chose(data_2022):
+    """conf7.1 real 37.0 actions (the paper's value), not the 35.18 of all real folders."""
+    table = analyze.cross_platform_by_type(data_2022)
+    means = {key: round(value, 1) for key, value in table['mean'].items()}
+    assert means == {('conf7.1', 'emulation'): 50.2, ('conf7.1', 'real'): 37.0, ('conf7.1', 'simulation'): 65.9,
+                     ('conf8', 'emulation'): 35.0, ('conf8', 'real'): 42.0, ('conf8', 'simulation'): 55.4}
+    every_folder = analyze.cross_platform_by_type(data_2022, folders={})
+    assert round(every_folder.loc[('conf7.1', 'real'), 'mean'], 2) == 35.18

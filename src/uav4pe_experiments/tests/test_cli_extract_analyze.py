@@ -56,7 +56,9 @@ def test_analyze_and_compare_from_the_command_line(tmp_path, capsys):
     comparison = tmp_path / 'comparison'
     assert cli.main(['compare', str(csv_path), '--baseline', str(csv_path), '--out', str(comparison)]) == 0
     text = (comparison / 'comparison.md').read_text()
-    assert '- conf1 map-16A (2 new vs 2 runs in 2022): success 50 % vs 50 % (+0 points)' in text
+    # rows of a CSV without run lengths (and of no 2022 folder) are never compared, and the report says so
+    assert 'baseline: 2 of 2 runs have no recorded run length and are left out of every comparison.' in text
+    assert '0 tests;' in text
     del tree
 
 

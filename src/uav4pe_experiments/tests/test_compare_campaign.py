@@ -4,7 +4,7 @@ import datetime
 import pandas as pd
 import pytest
 
-from uav4pe_experiments import analyze, backends, campaign, cli, compare, extract, paths
+from uav4pe_experiments import analyze, backends, campaign, cli, extract, paths
 
 
 @pytest.fixture(scope='module')
@@ -26,24 +26,6 @@ def test_campaign_folder_analysis_equals_its_extracted_csv(conf0_campaign, tmp_p
     assert (from_folder['exploredArea'] == 100).all()  # Explore-only always completes at 720 s
 
 
-def test_side_by_side_states_differences():
-    new = pd.DataFrame({'conf': ['conf8'] * 2, 'map': ['map-16A'] * 2, 'type': ['simulation'] * 2,
-                        'exploredArea': [100.0, 50.0], 'targetFound': [1, 1], 'actionsTotal': [40, 50]})
-    old = pd.DataFrame({'conf': ['conf8'] * 4, 'map': ['map-16A'] * 4, 'type': ['simulation'] * 4,
-                        'exploredArea': [100.0, 20.0, 20.0, 0.0], 'targetFound': [1, 0, 0, 0],
-                        'actionsTotal': [60, 60, 60, 3]})
-    for frame in (new, old):
-        frame['exploredRatio'] = analyze.explored_ratio(frame)
-    table = compare.side_by_side(new, old)
-    row = table.loc[('conf8', 'map-16A')]
-    assert row['runs_2022'] == 3  # the exploredArea = 0 run is the paper's filtered glitch
-    assert row['success_rate_diff'] == pytest.approx(0.5 - 1 / 3)
-    assert row['mean_actions_diff'] == pytest.approx(45 - 60)
-    [sentence] = compare.statements(table)
-    assert sentence.startswith('- conf8 map-16A (2 new vs 3 runs in 2022): success 50 % vs 33 % (+17 points); '
-                               'target found 100 % vs 33 % (+67 points); actions 45.00 vs 60.00 (-15.00)')
-
-
 SIM_2022 = [p for p in paths.legacy_csvs() if p.name.startswith('simulation_')]
 
 
@@ -52,10 +34,11 @@ def test_compare_command_against_2022(conf0_campaign, tmp_path, capsys):
     out = tmp_path / 'comparison'
     assert cli.main(['compare', str(conf0_campaign), '--baseline', str(SIM_2022[0]), '--out', str(out)]) == 0
     text = (out / 'comparison.md').read_text()
-    assert '- conf0 map-16A (2 new vs 12 runs in 2022): success 100 % vs 100 % (+0 points)' in text
-    table = pd.read_csv(out / 'comparison_by_conf_map.csv')
-    assert table.loc[table['map'] == 'map-16A', 'mean_actions_2022'].item() == pytest.approx(52.25)
-    assert (out / 'compare_success.png').is_file()
+    assert '| conf0 16A simulation 720 s | 100 % [76, 100] (n=12) | 100 % [34, 100] (n=2) | +0 points | 1 |' in text
+    table = pd.read_csv(out / 'summary_by_conf_map_type.csv', dtype={'side': str})
+    chosen = table[(table['map'] == 'map-16A') & (table['metric'] == 'actionsTotal') & (table['side'] == 'baseline')]
+    assert chosen['value'].item() == pytest.approx(52.25)
+    assert (out / 'success_by_conf_map_type.png').is_file() and (out / 'comparison.html').is_file()
     analysis = tmp_path / 'analysis'
     assert cli.main(['analyze', str(conf0_campaign), '--out', str(analysis)]) == 0
     assert '4 rows, 4 analysed' in capsys.readouterr().out

@@ -197,3 +197,33 @@ def test_reproduces_the_stored_2022_csvs():
         else:
             assert comparison.exact == len(rows), comparison.differing[:3]
     assert warnings and all('two log messages on one line' in w for w in warnings)
+
+
+def test_run_lengths_from_times_txt(tmp_path):
+    data = tmp_path / 'data'
+    for folder, text in (('simulation/conf8/Exp-22-09-18T17-13-57', 'Experiment start time: x\n'
+                          'Experiment  maxRunTime:  360\n'),
+                         ('simulation/conf1/Exp-22-08-31T16-12-59', 'Experiment start time: x\n'),
+                         ('real/conf8/Exp-22-09-08', None)):
+        (data / folder / 'map-16A').mkdir(parents=True)
+        if text is not None:
+            (data / folder / 'times.txt').write_text(text)
+    rows = extract.legacy_run_lengths(tmp_path)
+    assert rows == [('real', 'conf8', 'Exp-22-09-08', None, 'no times.txt'),
+                    ('simulation', 'conf1', 'Exp-22-08-31T16-12-59', None, 'times.txt without maxRunTime'),
+                    ('simulation', 'conf8', 'Exp-22-09-18T17-13-57', 360.0, 'times.txt')]
+    out = extract.write_run_lengths(rows, tmp_path / 'lengths.csv')
+    assert out.read_text().splitlines()[1:] == [
+        'real\tconf8\tExp-22-09-08\t\tno times.txt',
+        'simulation\tconf1\tExp-22-08-31T16-12-59\t\ttimes.txt without maxRunTime',
+        'simulation\tconf8\tExp-22-09-18T17-13-57\t360\ttimes.txt']
+
+
+@pytest.mark.skipif(not paths.legacy_archive().is_file(), reason='the 2022 navigation-log archive is not found')
+def test_shipped_run_lengths_are_those_of_the_archive(tmp_path):
+    from uav4pe_environments import resources
+    rows = extract.legacy_run_lengths(paths.legacy_archive())
+    derived = extract.write_run_lengths(rows, tmp_path / 'run_lengths.csv').read_text()
+    shipped = resources.find('uav4pe_experiments', 'data/uav4pe-2022/run_lengths.csv').read_text()
+    assert derived == shipped
+    assert [sum(1 for r in rows if r[3] == s) for s in (360.0, 600.0, 720.0, None)] == [1, 11, 14, 35]

@@ -14,17 +14,20 @@ Nothing here draws or writes files; ``report`` does that.
 from __future__ import annotations
 
 import ast
-import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, Iterable, List, Sequence
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 import pandas as pd
 
-from uav4pe_experiments.extract import CSV_COLUMNS, ExtractError, RunRecord
+from uav4pe_experiments.extract import CSV_COLUMNS, EXTRA_COLUMNS, ExtractError, RunRecord
 
 NUMERIC_COLUMNS = ('expNumber', 'targetFound', 'exploredArea', 'takeoffsCount', 'actionsTotal')
+# Extra columns of our campaigns' CSVs that hold numbers (NaN where a row does not know them).
+NUMERIC_EXTRA_COLUMNS = ('maxRunTime', 'flightTime', 'emergencyLandings', 'unsafeEvents')
+# The run length of every 2022 experiment folder (from its times.txt; empty where the original did not record it).
+RUN_LENGTHS_2022 = 'data/uav4pe-2022/run_lengths.csv'
 BASELINE_CONF = 'conf0'
 # Table 4 and Table 5 column headings in the paper.
 PAPER_HEADINGS = {'expNumber': 'Experiment Number', 'targetFound': 'Target Found', 'exploredArea': 'Area Explored',
@@ -76,24 +79,68 @@ def load_results(paths: Iterable[Path]) -> pd.DataFrame:
             empty = frame[name] == ''
             if empty.any():
                 raise AnalysisError(f'{path}:{frame[empty]["line"].iloc[0]}: column {name} is empty')
+        for name in NUMERIC_EXTRA_COLUMNS:
+            if name in frame.columns:
+                values = pd.to_numeric(frame[name].replace('', np.nan), errors='coerce')
+                bad = values.isna() & (frame[name] != '')
+                if bad.any():
+                    row = frame[bad].iloc[0]
+                    raise AnalysisError(f'{path}:{row["line"]}: column {name} is not a number: {row[name]!r}')
+                frame[name] = values
         frames.append(frame)
     if not frames:
         raise AnalysisError('no results CSV given')
-    data = pd.concat(frames, ignore_index=True)
+    return _complete(pd.concat(frames, ignore_index=True))
+
+
+def _complete(data: pd.DataFrame) -> pd.DataFrame:
+    """Add the derived and optional columns every frame has: exploredRatio, the EXTRA_COLUMNS (NaN or '' where
+    unknown; ``mode`` defaults to the type), and the run length of 2022 rows from the shipped table."""
+    for name in EXTRA_COLUMNS:
+        if name not in data.columns:
+            data[name] = np.nan if name in NUMERIC_EXTRA_COLUMNS else ''
+        elif name not in NUMERIC_EXTRA_COLUMNS:
+            data[name] = data[name].fillna('').astype(str)
+    data['mode'] = data['mode'].where(data['mode'] != '', data['type'])
     data['exploredRatio'] = explored_ratio(data)
+    return attach_run_lengths(data)
+
+
+def run_lengths_2022() -> pd.DataFrame:
+    """(type, conf, expFolder) -> maxRunTime of the 2022 experiment folders (NaN where not recorded)."""
+    from uav4pe_environments import resources
+    path = resources.find('uav4pe_experiments', RUN_LENGTHS_2022)
+    table = pd.read_csv(path, sep='\t', dtype={'type': str, 'conf': str, 'expFolder': str})
+    table['maxRunTime'] = pd.to_numeric(table['maxRunTime'], errors='coerce')
+    return table
+
+
+def attach_run_lengths(data: pd.DataFrame) -> pd.DataFrame:
+    """Fill an unknown ``maxRunTime`` from the 2022 run-length table for rows of a 2022 experiment folder."""
+    unknown = data['maxRunTime'].isna()
+    if not unknown.any():
+        return data
+    table = run_lengths_2022().set_index(['type', 'conf', 'expFolder'])['maxRunTime']
+    keys = pd.MultiIndex.from_frame(data.loc[unknown, ['type', 'conf', 'expFolder']].astype(str))
+    data.loc[unknown, 'maxRunTime'] = table.reindex(keys).to_numpy()
     return data
 
 
 def frame_from_records(records: Iterable[RunRecord], source: str) -> pd.DataFrame:
     """A results frame (as ``load_results`` returns) built from run records, e.g. of a campaign folder."""
-    rows = [dataclasses.asdict(record) for record in records]
-    frame = pd.DataFrame(rows, columns=list(CSV_COLUMNS))
-    for name in NUMERIC_COLUMNS:
+    rows = []
+    for record in records:
+        row = {name: getattr(record, name) for name in CSV_COLUMNS}
+        row.update({name: record.extra.get(name) for name in EXTRA_COLUMNS})
+        rows.append(row)
+    frame = pd.DataFrame(rows, columns=list(CSV_COLUMNS) + list(EXTRA_COLUMNS))
+    for name in NUMERIC_COLUMNS + NUMERIC_EXTRA_COLUMNS:
         frame[name] = pd.to_numeric(frame[name])
+    for name in set(EXTRA_COLUMNS) - set(NUMERIC_EXTRA_COLUMNS):
+        frame[name] = frame[name].fillna('').astype(str)
     frame['source'] = source
     frame['line'] = 0
-    frame['exploredRatio'] = explored_ratio(frame)
-    return frame
+    return _complete(frame)
 
 
 def explored_ratio(data: pd.DataFrame) -> pd.Series:
@@ -155,11 +202,40 @@ def explored_ratio_table(data: pd.DataFrame) -> pd.DataFrame:
     return table.sort_values('mean', ascending=False, kind='stable')
 
 
-def cross_platform(data: pd.DataFrame, confs: Sequence[str] = ('conf7.1', 'conf8')) -> pd.DataFrame:
-    """Mean and std of actionsTotal to success for the configurations flown on every platform, by type and map."""
-    rows = successful(data)
+# The experiment folders the 2022 notebook chose for its cross-platform comparison (Figure 19): conf7.1 and conf8,
+# one or two folders per type (original-framework.md 6.6). Its printed means come from these folders only.
+PAPER_FIGURE19_FOLDERS: Dict[str, Tuple[str, ...]] = {
+    'emulation': ('Exp-22-10-09T22-47-57', 'Exp-22-09-06T07-38-11'),
+    'real': ('Exp-22-09-08',),
+    'simulation': ('Exp-22-11-04T18-12-26', 'Exp-22-09-18T22-37-00'),
+}
+
+
+def figure19_rows(data: pd.DataFrame, folders: Optional[Dict[str, Sequence[str]]] = None) -> pd.DataFrame:
+    """The rows Figure 19 is drawn from: those of the paper's folders when the data holds them (the 2022 data),
+    else every row (a user's own campaigns)."""
+    folders = PAPER_FIGURE19_FOLDERS if folders is None else folders
+    chosen = pd.Series(False, index=data.index)
+    for kind, names in folders.items():
+        chosen |= (data['type'] == kind) & data['expFolder'].isin(list(names))
+    return data[chosen] if chosen.any() else data
+
+
+def cross_platform(data: pd.DataFrame, confs: Sequence[str] = ('conf7.1', 'conf8'),
+                   folders: Optional[Dict[str, Sequence[str]]] = None) -> pd.DataFrame:
+    """Mean and std of actionsTotal to success for the configurations flown on every platform, by type and map,
+    over the rows of ``figure19_rows`` (the notebook's five folders in the 2022 data)."""
+    rows = successful(figure19_rows(data, folders))
     rows = rows[rows['conf'].isin(confs)]
     return rows.groupby(['conf', 'type', 'map'])['actionsTotal'].agg(['count', 'mean', 'std'])
+
+
+def cross_platform_by_type(data: pd.DataFrame, confs: Sequence[str] = ('conf7.1', 'conf8'),
+                           folders: Optional[Dict[str, Sequence[str]]] = None) -> pd.DataFrame:
+    """The notebook's headline of Figure 19: mean actionsTotal to success per configuration and type."""
+    rows = successful(figure19_rows(data, folders))
+    rows = rows[rows['conf'].isin(confs)]
+    return rows.groupby(['conf', 'type'])['actionsTotal'].agg(['count', 'mean', 'std'])
 
 
 @dataclass

@@ -196,6 +196,10 @@ def csv_row(spec: RunSpec, exp_folder: str, mission: Dict[str, Any]) -> Dict[str
         'actionsTotal': len(sequence),
         'actionsCount': [sequence.count(code) for code in range(len(ACTION_PREFIXES))],
         'actionSequence': sequence,
+        # the extract.EXTRA_COLUMNS: what else the comparisons group and test by
+        'maxRunTime': float(spec.max_run_time_s), 'mode': spec.mode,
+        'flightTime': mission.get('flightTime_s'), 'emergencyLandings': mission.get('emergencyLandings'),
+        'unsafeEvents': mission.get('unsafeEvents'),
     }
 
 

@@ -4,8 +4,10 @@ Subcommands (``uav4pe-experiments <cmd> --help`` for the options):
 
 * ``run``      configurations x maps x runs on a local process pool or a Dask cluster, resumable;
 * ``extract``  the paper's results CSV from our data folders, or with ``--legacy`` from the 2022 navigation logs;
-* ``analyze``  the paper's Tables 4, 5 and A3, success rates, Figures 15 to 19 and a Markdown report;
-* ``compare``  a new campaign side by side with the 2022 data;
+* ``analyze``  the paper's Tables 4, 5 and A3, success rates, Figures 15 to 19, report.md and report.html;
+* ``report``   the same, and with ``--plots`` a picture of every run of a campaign (``runplot``);
+* ``compare``  a study of two or more campaigns or CSVs (or one against the 2022 data) with 95 % intervals and
+  tests, like with like (same run length);
 * ``search``   Optuna search over rewards and discount, writing the best configuration as YAML.
 
 Errors in the input are reported as one line naming the file (and line or key) with exit status 2.
@@ -23,6 +25,7 @@ from uav4pe_experiments import extract, paths
 from uav4pe_experiments.errors import InputError
 
 EXIT_BAD_INPUT = 2
+DEFAULT_STUDY_GROUPS = ('conf', 'map', 'type')
 
 
 class UsageError(Exception):
@@ -126,7 +129,7 @@ def cmd_extract(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path(f'planetExpGlobalResults-{_timestamp()}.csv')
     if out.is_dir():
         out = out / f'planetExpGlobalResults-{_timestamp()}.csv'
-    count = extract.write_csv(records, out)
+    count = extract.write_csv(records, out, extract.EXTRA_COLUMNS)
     print(f'{count} rows -> {out}')
     return 0
 
@@ -204,26 +207,83 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         raise UsageError('analyze: give one or more results CSVs (no 2022 CSVs found beside the workspace)')
     data = _load_tables(inputs)
     out = Path(args.out) if args.out else Path(f'analysis-{_timestamp()}')
+    run_plots = _plot_runs(inputs, out / 'runs', args.quiet) if getattr(args, 'plots', False) else []
     path = report.analysis_report(data, inputs, out)
     stats = analyze.summary(data)
     print(f'{stats.rows} rows, {stats.analysed} analysed, {stats.successful_without_baseline} successful '
           f'without conf0 ({stats.successful_all} with), {stats.partially_successful} partially successful')
     print('Table 4:')
     print(analyze.table4(data).round(2).to_string())
-    print(f'report -> {path}')
+    if run_plots:
+        print(f'{len(run_plots)} run pictures -> {out / "runs"}')
+    print(f'report -> {path} and {path.with_suffix(".html")}')
     return 0
 
 
+def _plot_runs(inputs: Sequence[str], out: Path, quiet: bool) -> List[Path]:
+    """One picture per run of the campaign folders among ``inputs`` (``runplot``), under ``out`` as in the
+    campaign (``<type>/<conf>/Exp-.../<map>/<map>_logRun_N<k>_plot.png``)."""
+    from tqdm import tqdm
+
+    from uav4pe_experiments import runplot
+    results = []
+    for item in inputs:
+        folder = Path(item)
+        if folder.is_dir():
+            results += [(folder, path) for path in sorted(folder.rglob('*' + extract.RESULT_SUFFIX))]
+    if not results:
+        raise UsageError('--plots: no campaign data folder among the inputs (a CSV holds no event logs)')
+    written = []
+    for folder, path in tqdm(results, desc='run pictures', unit=' runs', file=sys.stderr, disable=quiet):
+        target = out / folder.resolve().name / runplot.default_plot_path(path.relative_to(folder))
+        written.append(runplot.plot_run(path, target, grid_map=_campaign_map(path)))
+    return written
+
+
+def _campaign_map(result_path: Path):
+    """The map a campaign run flew, as its result document records it (a file for a user's own map)."""
+    import json
+    try:
+        run = json.loads(result_path.read_text(encoding='utf-8')).get('run', {})
+    except (OSError, ValueError):
+        return None  # runplot.read_run reports the file
+    return run.get('map_file') or None
+
+
+def _side_label(item: str) -> str:
+    path = Path(item)
+    return path.stem if path.suffix.lower() in ('.csv', '.tsv') else (path.resolve().name or str(path))
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
-    from uav4pe_experiments import compare
-    baseline = args.baseline or [str(p) for p in paths.legacy_csvs()]
-    if not baseline:
-        raise UsageError('compare: no baseline CSVs (give --baseline, the 2022 CSVs were not found)')
-    new = _load_tables(args.inputs)
-    old = _load_tables(baseline)
+    from uav4pe_experiments import analyze, compare
+    if args.labels and len(args.labels) != len(args.inputs):
+        raise UsageError(f'compare: --labels gives {len(args.labels)} labels for {len(args.inputs)} inputs')
+    sides = []
+    baseline = args.baseline
+    if baseline is None and len(args.inputs) == 1:
+        baseline = [str(p) for p in paths.legacy_csvs()]
+        if not baseline:
+            raise UsageError('compare: give two or more inputs (the 2022 CSVs to compare one input with were not '
+                             'found)')
+    if baseline:
+        old = _load_tables(baseline)
+        if args.baseline_type != 'all':
+            old = old[old['type'] == args.baseline_type]
+        sides.append(compare.Side('2022' if args.baseline is None else 'baseline', analyze.analysed(old), baseline))
+    labels = args.labels or [_side_label(item) for item in args.inputs]
+    for item, label in zip(args.inputs, labels):
+        sides.append(compare.Side(label, _load_tables([item]), [item]))
     out = Path(args.out) if args.out else Path(f'comparison-{_timestamp()}')
-    path = compare.comparison_report(new, old, args.inputs, baseline, out, baseline_type=args.baseline_type)
-    print(f'report -> {path}')
+    path = compare.comparison_report(sides, out, by=args.by)
+    print(f'report -> {path} and {path.with_suffix(".html")}')
+    return 0
+
+
+def cmd_notebook(args: argparse.Namespace) -> int:
+    from uav4pe_experiments import notebook
+    notebook.run_notebook(args.inputs, args.out)
+    print(f'{notebook.notebook_path()} executed -> {args.out}')
     return 0
 
 
@@ -263,18 +323,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--quiet', action='store_true', help='no progress bar')
     p.set_defaults(func=cmd_extract)
 
-    p = sub.add_parser('analyze', help="the paper's tables, figures and a Markdown report")
-    p.add_argument('inputs', nargs='*', help='results CSVs or campaign data folders (default: the 2022 CSVs)')
-    p.add_argument('--out', help='report folder (default analysis-<time stamp>)')
-    p.set_defaults(func=cmd_analyze)
+    for name, text in (('analyze', "the paper's tables and figures, report.md and report.html"),
+                       ('report', 'the same as analyze; with --plots also a picture of every run of a campaign')):
+        p = sub.add_parser(name, help=text)
+        p.add_argument('inputs', nargs='*', help='results CSVs or campaign data folders (default: the 2022 CSVs)')
+        p.add_argument('--out', help='report folder (default analysis-<time stamp>)')
+        p.add_argument('--plots', action='store_true', help='draw every run of the campaign folders (map, path, '
+                       'belief, actions, battery, explored %%) into <out>/runs/')
+        p.add_argument('--quiet', action='store_true', help='no progress bar')
+        p.set_defaults(func=cmd_analyze)
 
-    p = sub.add_parser('compare', help='a new campaign side by side with the 2022 data')
-    p.add_argument('inputs', nargs='+', help='results CSVs or data folders of the new campaign')
-    p.add_argument('--baseline', nargs='+', help='baseline CSVs (default: the 2022 CSVs)')
+    p = sub.add_parser('compare', help='a study of two or more campaigns or CSVs (one alone: against 2022), '
+                                       'with 95 %% intervals and tests')
+    p.add_argument('inputs', nargs='+', help='campaign data folders or results CSVs, one side each (the first '
+                   'is the reference); a single input is compared with the 2022 data')
+    p.add_argument('--labels', nargs='+', help='names of the inputs in the report (default: folder/file names)')
+    p.add_argument('--baseline', nargs='+', help='CSVs or folders of a reference side put before the inputs '
+                   '(default with one input: the 2022 CSVs)')
     p.add_argument('--baseline-type', default='simulation', choices=extract.EXPERIMENT_TYPES + ('all',),
                    help="rows of the baseline to compare with (default simulation; 'all' for every type)")
+    p.add_argument('--by', nargs='+', default=list(DEFAULT_STUDY_GROUPS), metavar='COLUMN',
+                   help='group columns (default: conf map type; also mode, navigation, vision, mapFile); the '
+                        'run length is always one')
     p.add_argument('--out', help='report folder (default comparison-<time stamp>)')
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser('notebook', help="run the paper-analysis notebook headless on results CSVs")
+    p.add_argument('inputs', nargs='*', help='results CSVs (default: the 2022 CSVs)')
+    p.add_argument('--out', default='uav4pe_analysis.executed.ipynb', help='the executed notebook (default '
+                   'uav4pe_analysis.executed.ipynb)')
+    p.set_defaults(func=cmd_notebook)
 
     from uav4pe_experiments import search
     search.add_search_parser(sub)

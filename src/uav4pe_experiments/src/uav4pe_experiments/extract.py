@@ -29,6 +29,12 @@ CSV_COLUMNS: Tuple[str, ...] = (
     'type', 'conf', 'expFolder', 'map', 'expNumber', 'targetFound', 'exploredArea', 'takeoffsCount',
     'actionsTotal', 'actionsCount', 'actionSequence')
 
+# Columns our own campaigns add after the Table 3 columns (the 2022 CSVs do not have them): the run length, the
+# harness, the navigation settings, whether vision found the target, the map file, and the metrics the 2022 logs
+# cannot give (flight time, emergency landings, unsafe events). Empty where not known.
+EXTRA_COLUMNS: Tuple[str, ...] = (
+    'maxRunTime', 'mode', 'navigation', 'vision', 'mapFile', 'flightTime', 'emergencyLandings', 'unsafeEvents')
+
 # Order of the POMDP actions; the index is the action code used in actionSequence.
 ACTION_PREFIXES: Tuple[str, ...] = ('Stay', 'Hover', 'Explore', 'Inspect', 'Land')
 EXPERIMENT_TYPES: Tuple[str, ...] = ('simulation', 'emulation', 'real')
@@ -57,10 +63,14 @@ class RunRecord:
     actionsTotal: int
     actionsCount: List[int]
     actionSequence: List[Optional[int]]
+    extra: Dict[str, object] = field(default_factory=dict, compare=False)  # EXTRA_COLUMNS values, when known
 
     def to_row(self) -> List[str]:
         """The CSV cells, formatted as the original wrote them (Python ``str`` of each value)."""
         return [str(getattr(self, name)) for name in CSV_COLUMNS]
+
+    def extra_cells(self, columns: Sequence[str]) -> List[str]:
+        return ['' if self.extra.get(name) is None else str(self.extra[name]) for name in columns]
 
 
 @dataclass
@@ -228,6 +238,66 @@ def _record(kind: str, conf: str, exp_folder: str, map_name: str, number: int, s
                      list(summary.action_sequence))
 
 
+_MAX_RUN_TIME = re.compile(r'^Experiment\s+maxRunTime:\s*([0-9.]+)\s*$', re.MULTILINE)
+RUN_LENGTH_COLUMNS: Tuple[str, ...] = ('type', 'conf', 'expFolder', 'maxRunTime', 'evidence')
+
+
+def legacy_run_lengths(source: Path) -> List[Tuple[str, str, str, Optional[float], str]]:
+    """The run length (``maxRunTime``, s) of every experiment folder of the original data tree or archive.
+
+    The original's ``times.txt`` names it from 18 Sep 2022 on; older files lack the line and real flights have no
+    ``times.txt``, so their length is unknown (None), with the reason as ``evidence``. Rows are
+    (type, conf, expFolder, maxRunTime or None, evidence), sorted.
+    """
+    source = Path(source)
+    folders: Dict[Tuple[str, str, str], Tuple[Optional[float], str]] = {}
+
+    def note(parts: Tuple[str, ...], read_text: Optional[Callable[[], str]]) -> None:
+        if len(parts) < 4 or parts[0] not in EXPERIMENT_TYPES:
+            return
+        key = (parts[0], parts[1], parts[2])
+        folders.setdefault(key, (None, 'no times.txt'))
+        if len(parts) == 4 and parts[3] == 'times.txt' and read_text is not None:
+            match = _MAX_RUN_TIME.search(read_text())
+            folders[key] = ((float(match.group(1)), 'times.txt') if match
+                            else (None, 'times.txt without maxRunTime'))
+
+    if source.is_dir():
+        data = source / 'data' if (source / 'data').is_dir() else source
+        for path in sorted(data.glob('*/*/*/*')):
+            parts = path.relative_to(data).parts
+            note(parts, (lambda p=path: p.read_text(encoding='utf-8')) if path.is_file() else None)
+    else:
+        try:
+            tar = tarfile.open(source, mode='r|*')
+        except (tarfile.TarError, OSError) as exc:
+            raise ExtractError(f'{source}: cannot open as a tar archive: {exc}')
+        with tar:
+            for member in tar:
+                parts = tuple(p for p in member.name.split('/') if p not in ('', '.'))
+                if parts and parts[0] == 'data':
+                    parts = parts[1:]
+                if len(parts) < 4:
+                    continue
+                if member.isfile() and len(parts) == 4 and parts[3] == 'times.txt':
+                    text = tar.extractfile(member).read().decode('utf-8')
+                    note(parts, lambda t=text: t)
+                else:
+                    note(parts, None)
+    if not folders:
+        raise ExtractError(f'{source}: no experiment folders found (expected data/<type>/<conf>/<Exp-...>/)')
+    return [key + value for key, value in sorted(folders.items())]
+
+
+def write_run_lengths(rows: Sequence[Tuple[str, str, str, Optional[float], str]], path: Path) -> Path:
+    """The run-length table as a TAB-separated file (maxRunTime empty where unknown)."""
+    with atomic_output(path) as out:
+        out.write('\t'.join(RUN_LENGTH_COLUMNS) + '\n')
+        for kind, conf, folder, seconds, evidence in rows:
+            out.write('\t'.join((kind, conf, folder, '' if seconds is None else f'{seconds:g}', evidence)) + '\n')
+    return Path(path)
+
+
 # ----------------------------------------------------------------------------------------------- our data
 
 RESULT_SUFFIX = '_result.json'
@@ -247,7 +317,8 @@ def read_campaign_results(data_dir: Path) -> Iterator[RunRecord]:
         try:
             document = json.loads(path.read_text(encoding='utf-8'))
             row = document['csv_row']
-            yield RunRecord(**{name: row[name] for name in CSV_COLUMNS})
+            yield RunRecord(**{name: row[name] for name in CSV_COLUMNS},
+                            extra={name: row[name] for name in EXTRA_COLUMNS if name in row})
         except json.JSONDecodeError as exc:
             raise ExtractError(f'{path}:{exc.lineno}: invalid JSON: {exc.msg}')
         except (KeyError, TypeError) as exc:
@@ -258,13 +329,15 @@ def read_campaign_results(data_dir: Path) -> Iterator[RunRecord]:
 
 # ----------------------------------------------------------------------------------------------- CSV I/O
 
-def write_csv(records: Iterable[RunRecord], path: Path) -> int:
-    """Write the TAB-separated CSV atomically (streamed to a temp file, then renamed); returns the row count."""
+def write_csv(records: Iterable[RunRecord], path: Path, extra_columns: Sequence[str] = ()) -> int:
+    """Write the TAB-separated CSV atomically (streamed to a temp file, then renamed); returns the row count.
+
+    ``extra_columns`` (some of EXTRA_COLUMNS) follow the Table 3 columns; the 2022 extraction writes none."""
     count = 0
     with atomic_output(path) as out:
-        out.write('\t'.join(CSV_COLUMNS) + '\n')
+        out.write('\t'.join(CSV_COLUMNS + tuple(extra_columns)) + '\n')
         for record in records:
-            out.write('\t'.join(record.to_row()) + '\n')
+            out.write('\t'.join(record.to_row() + record.extra_cells(extra_columns)) + '\n')
             count += 1
     return count
 

@@ -1,15 +1,19 @@
 """uav4pe-sim: run one headless mission (planner + navigation + emulated UAV) and write its log and result.
 
     uav4pe-sim [--conf conf7.1] [--map map-16A] [--seed 0] [--out sim_runs] [--max-run-time S]
-               [--navigation navigation|navigation_as_run|FILE.yaml] [--decision-period 10]
+               [--navigation navigation|navigation_as_run|FILE.yaml] [--decision-period 10] [--vision] [--plot]
 
 Writes ``<out>/<conf>_<map>_seed<seed>.events.jsonl`` (one JSON event per line) and ``...result.json`` (the schema
-in uav4pe_navigation.metrics) and prints a short summary. Bad input: one line on stderr, exit status 2, no files.
+in uav4pe_navigation.metrics) and prints a short summary; ``--plot`` also draws the run
+(``uav4pe_experiments.runplot``) to ``...plot.png`` beside them. Bad input: one line on stderr, exit status 2, no
+files.
 """
 from __future__ import annotations
 
 import argparse
 import math
+import os
+import pathlib
 import sys
 from typing import List, Optional
 
@@ -60,6 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="simulated seconds between planner decisions (10)")
     parser.add_argument("--vision", action="store_true",
                         help="run the emulated camera and the vision detector in the loop; the camera finds the target")
+    parser.add_argument("--plot", action="store_true",
+                        help="draw the run (map, path, belief, actions, battery, explored %%) to <run>.plot.png")
     return parser
 
 
@@ -73,12 +79,21 @@ def main(argv: Optional[List[str]] = None) -> int:
         print("uav4pe-sim: error: %s" % err, file=sys.stderr)
         return 2
     print(result.summary())
-    print("wall %.3f s (planner %.3f, navigation %.3f, dynamics %.3f); files: %s/%s and %s"
+    out = pathlib.Path(args.out)
+    result_path = out / result.eventLog.replace(".events.jsonl", ".result.json")
+    print("wall %.3f s (planner %.3f, navigation %.3f, dynamics %.3f); files: %s and %s"
           % (result.timing["total_s"], result.timing["planner_s"], result.timing["navigation_s"],
-             result.timing["dynamics_s"], args.out, result.eventLog,
-             result.eventLog.replace(".events.jsonl", ".result.json")))
+             result.timing["dynamics_s"], out / result.eventLog, result_path))
     if "vision_s" in result.timing:
         print("of which vision in the loop (camera + detector): %.3f s" % result.timing["vision_s"])
+    if args.plot:
+        from uav4pe_experiments import runplot
+        try:
+            grid_map = args.map if (args.map.endswith(".map") or os.sep in args.map) else None
+            print("plot: %s" % runplot.plot_run(result_path, grid_map=grid_map))
+        except runplot.RunPlotError as err:
+            print("uav4pe-sim: error: %s" % err, file=sys.stderr)
+            return 2
     return 0
 
 

@@ -50,6 +50,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Dict, List, Optional
 
+from uav4pe_environments import vocabulary
 from uav4pe_navigation.executor import ACTION_NAMES as ACTION_LABELS  # Stay, Hover, Explore, Inspect, Land
 
 SCHEMA_VERSION = 1
@@ -117,10 +118,15 @@ class MissionResult:
             record[key] = data[key]
         return record
 
+    def action_counts_text(self) -> str:
+        """The action counts named as the paper names the actions (the vocabulary's ACTION_NAMES):
+        'StayOnGround 3, Hover 2, Explore 48, Inspect 18, Land 1'."""
+        return ", ".join("%s %d" % (name, count) for name, count in zip(vocabulary.ACTION_NAMES, self.actionsCount))
+
     def summary(self) -> str:
-        return ("%s on %s, seed %d: %s after %.1f s; target found %s, explored %.2f %%, %d take-offs, %d actions %s; "
+        return ("%s on %s, seed %d: %s after %.1f s; target found %s, explored %.2f %%, %d take-offs, %d actions (%s); "
                 "flight %.1f s, path %.1f m, lowest battery %.0f %%, emergency landings %d, unsafe events %d"
                 % (self.conf, self.map, self.seed, self.endReason, self.missionTime_s,
                    "yes" if self.targetFound else "no", self.exploredArea, self.takeoffsCount, self.actionsTotal,
-                   self.actionsCount, self.flightTime_s, self.pathLength_m, 100 * self.lowestBattery,
+                   self.action_counts_text(), self.flightTime_s, self.pathLength_m, 100 * self.lowestBattery,
                    self.emergencyLandings, self.unsafeEvents))

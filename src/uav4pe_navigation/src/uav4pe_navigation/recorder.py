@@ -2,6 +2,10 @@
 
 The headless simulator and the ROS navigation node both feed one `MissionRecorder`, so a mission writes the same
 event log (JSON Lines) and result file (`uav4pe_navigation.metrics`) whichever harness ran it.
+
+Given the mission time, :meth:`MissionRecorder.sample` also logs a ``track`` event (position in the map frame and
+battery fraction) at most every ``track_period_s`` of mission time and only when either changed, so that a run's
+picture (``uav4pe_experiments.runplot``) can draw the flown path and the battery from the event log alone.
 """
 from __future__ import annotations
 
@@ -22,9 +26,14 @@ def info_field(info: Any, name: str, default=None):
     return getattr(info, name, default)
 
 
+#: Mission seconds between two ``track`` events (the path and battery in the event log).
+TRACK_PERIOD_S = 1.0
+
+
 class MissionRecorder:
     def __init__(self, conf: str, map_name: str, seed: int, max_run_time_s: float, strategy: str,
-                 battery_model: str, navigation_name: str, decision_period_s: float, kind: str = "simulation"):
+                 battery_model: str, navigation_name: str, decision_period_s: float, kind: str = "simulation",
+                 track_period_s: float = TRACK_PERIOD_S):
         self.log = EventLog()
         self.conf, self.map_name, self.seed, self.kind = conf, map_name, seed, kind
         self.max_run_time_s = float(max_run_time_s)
@@ -35,6 +44,8 @@ class MissionRecorder:
         self.lowest_battery: Optional[float] = None
         self.path_length_m = 0.0
         self._last_position = None
+        self.track_period_s = float(track_period_s)
+        self._last_track = None  # (t, position, battery) of the last track event
         self.log.add(0.0, "run_start", conf=conf, map=map_name, seed=seed, max_run_time_s=self.max_run_time_s,
                      strategy=strategy, battery_model=battery_model, navigation=navigation_name,
                      decision_period_s=self.decision_period_s)
@@ -47,8 +58,11 @@ class MissionRecorder:
                      root_values=info_field(info, "root_values"), belief=info_field(info, "belief"))
         self.sequence.append(action)
 
-    def sample(self, position_enu_m, battery_fraction: float) -> None:
-        """Account the vehicle's position and battery at one navigation tick."""
+    def sample(self, position_enu_m, battery_fraction: float, now_s: Optional[float] = None) -> None:
+        """Account the vehicle's position and battery at one navigation tick; with ``now_s`` (mission time) also
+        log a ``track`` event when ``track_period_s`` has passed since the last one and something changed."""
+        if now_s is not None:
+            self._track(now_s, position_enu_m, battery_fraction)
         if self.lowest_battery is None or battery_fraction < self.lowest_battery:
             self.lowest_battery = battery_fraction
         if self._last_position is not None and position_enu_m != self._last_position:
@@ -56,6 +70,16 @@ class MissionRecorder:
             qx, qy, qz = position_enu_m
             self.path_length_m += math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2)
         self._last_position = tuple(position_enu_m)
+
+    def _track(self, now_s: float, position_enu_m, battery_fraction: float) -> None:
+        position = [round(float(v), 3) for v in position_enu_m]
+        battery = round(float(battery_fraction), 4)
+        last = self._last_track
+        if last is not None and (now_s - last[0] < self.track_period_s - 1e-9
+                                 or (position == last[1] and battery == last[2])):
+            return
+        self._last_track = (now_s, position, battery)
+        self.log.add(now_s, "track", position_enu_m=position, battery=battery)
 
     def finish(self, now_s: float, end_reason: str, executor, flight_time_s: float,
                timing: Optional[Dict[str, float]] = None) -> MissionResult:
