@@ -15,9 +15,12 @@ def test_help_lists_every_command_with_its_purpose():
     assert result.returncode == 0, result.stderr
     assert "exec [-cl]" not in result.stdout + result.stderr  # not bash's help of its exec builtin
     listed = {line.split()[0]: line for line in result.stdout.split("UAV4PE commands:")[1].strip().splitlines()}
-    scripts = sorted(name[len("uav4pe-"):] for name in os.listdir(os.path.join(ROOT, "bin"))
-                     if name.startswith("uav4pe-"))
+    src = os.path.join(ROOT, "src")
+    scripts = sorted(name[len("uav4pe-"):] for package in os.listdir(src)
+                     if os.path.isdir(os.path.join(src, package, "scripts"))
+                     for name in os.listdir(os.path.join(src, package, "scripts")) if name.startswith("uav4pe-"))
     assert sorted(listed) == scripts and {"sim", "experiments"} <= set(listed)
+    assert all(len(line.split()) > 2 for line in listed.values()), "every command says what it does"
     assert "headless mission" in listed["sim"]
     assert _run("-h").stdout == result.stdout
     bare = _run()

@@ -4,7 +4,8 @@ import re
 
 from uav4pe_experiments import paths
 
-PAPER = paths.reference_dir() / 'uav4pe-paper.txt'
+REFERENCE = paths.reference_dir()      # None unless shared/reference is beside the workspace
+PAPER = REFERENCE / 'uav4pe-paper.txt' if REFERENCE else None
 STATS = ('count', 'mean', 'std', 'min', '25%', '50%', '75%', 'max')
 TABLE4_COLUMNS = ('expNumber', 'targetFound', 'exploredArea', 'takeoffsCount', 'actionsTotal')
 

@@ -10,7 +10,7 @@ from uav4pe_experiments.extract import CSV_COLUMNS
 from paper_text import PAPER, STATS, assert_as_printed, paper_table4, paper_tokens_after
 
 CSVS = paths.legacy_csvs()
-needs_2022 = pytest.mark.skipif(len(CSVS) != 3 or not PAPER.is_file(),
+needs_2022 = pytest.mark.skipif(len(CSVS) != 3 or PAPER is None or not PAPER.is_file(),
                                 reason='the 2022 CSVs and the paper text are not beside the workspace')
 
 

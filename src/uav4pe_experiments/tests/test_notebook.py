@@ -32,7 +32,7 @@ def test_notebook_reproduces_table4_and_figure19_on_the_2022_data(tmp_path):
     assert len(printed) == 40
     for (stat, column), value in printed.items():
         assert value == pytest.approx(round(ours.loc[stat, column], 2), abs=0.005)
-    if PAPER.is_file():
+    if PAPER is not None and PAPER.is_file():
         for key, token in paper_table4().items():
             assert_as_printed(printed[key], token)
     figure19 = notebook.cell_text(executed, 'figure19')

@@ -32,8 +32,10 @@ def test_trace_agrees_with_the_result(flown):
     assert trace.end_t == result.missionTime_s
     rows, cols = grid.shape
     assert ((trace.path_rc >= -0.5) & (trace.path_rc <= [rows - 0.5, cols - 0.5])).all()
-    if trace.battery_from_track:
-        assert min(b for _, b in trace.battery) == pytest.approx(result.lowestBattery, abs=0.01)
+    assert trace.path_from_track and trace.battery_from_track  # the mission loop logs track events
+    assert min(b for _, b in trace.battery) == pytest.approx(result.lowestBattery, abs=0.01)
+    track_times = [e['t'] for e in events if e['event'] == 'track']
+    assert all(later - earlier >= 1.0 - 1e-9 for earlier, later in zip(track_times, track_times[1:]))
 
 
 def test_plot_is_written_beside_the_result(flown, tmp_path):
@@ -55,6 +57,17 @@ def test_sim_plot_flag_on_a_custom_map(tmp_path, capsys):
     png = tmp_path / 'out' / 'conf0_ring_seed0.plot.png'
     assert f'plot: {png}' in out and png.read_bytes()[:8] == PNG
     assert f"files: {tmp_path / 'out' / 'conf0_ring_seed0.events.jsonl'} and" in out
+
+
+def test_an_old_log_without_track_events_still_gives_a_picture(flown, tmp_path):
+    path, result = flown
+    record, events, _log = runplot.read_run(path)
+    old = [e for e in events if e['event'] != 'track']
+    (tmp_path / 'old.events.jsonl').write_text(''.join(json.dumps(e) + '\n' for e in old))
+    (tmp_path / 'old.result.json').write_text(json.dumps(dict(record, eventLog='old.events.jsonl')))
+    trace = runplot.trace_run(record, old, load_map('map-16AD'))
+    assert not trace.path_from_track and len(trace.path_rc) == 1 + sum(e['event'] == 'cell_reached' for e in old)
+    assert runplot.plot_run(tmp_path / 'old.result.json').read_bytes()[:8] == PNG
 
 
 def test_a_result_without_its_log_is_named(flown, tmp_path):
