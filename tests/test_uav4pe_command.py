@@ -34,6 +34,27 @@ def test_unknown_command_is_named():
                                      "nor a program on PATH (./uav4pe --help lists them)")
 
 
+def test_sim_conf_file_writes_into_out_with_a_name_of_every_setting(tmp_path):
+    conf = tmp_path / "confs" / "mine.yaml"
+    conf.parent.mkdir()
+    conf.write_text(open(os.path.join(ROOT, "src", "uav4pe_mission_planner", "config", "conf0.yaml")).read()
+                    .replace("name: conf0", "name: myconf"))
+    out = tmp_path / "out"
+    names = set()
+    for extra in ([], ["--navigation", "navigation_as_run"], ["--vision"], ["--max-run-time", "20"],
+                  ["--decision-period", "5"]):
+        result = _run("sim", "--conf", str(conf), "--out", str(out), *extra)
+        assert result.returncode == 0, result.stderr
+        line = next(line for line in result.stdout.splitlines() if "files: " in line)
+        printed = line.split("files: ")[1].split(" and ")
+        assert all(os.path.isfile(path.strip()) and os.path.dirname(path.strip()) == str(out) for path in printed)
+        names.add(os.path.basename(printed[1].strip()))
+    assert sorted(os.listdir(conf.parent)) == ["mine.yaml"]  # nothing written beside the configuration
+    assert names == {"myconf_map-16A_seed0.result.json", "myconf_map-16A_seed0_navigation_as_run.result.json",
+                     "myconf_map-16A_seed0_vision.result.json", "myconf_map-16A_seed0_20s.result.json",
+                     "myconf_map-16A_seed0_period5s.result.json"}
+
+
 def test_sim_summary_names_the_actions(tmp_path):
     result = _run("sim", "--conf", "conf0", "--max-run-time", "30", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr

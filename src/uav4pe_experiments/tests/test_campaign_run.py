@@ -9,6 +9,8 @@ import time
 
 import pytest
 
+from uav4pe_environments import resources
+
 from uav4pe_experiments import backends, campaign, cli, extract, paths
 from uav4pe_experiments.campaign import CampaignError
 
@@ -269,3 +271,48 @@ def test_ros_sim_mode_runs_the_same_missions_as_sim(tmp_path):
                     'actionSequence'):
             assert ros[key] == headless[key], key
     assert rows['sim'][0]['actionSequence'] != rows['sim'][1]['actionSequence'], "the two seeds should differ"
+
+
+def test_a_campaign_on_a_users_map_and_navigation_file(tmp_path):
+    """Map and navigation files travel to the workers as text; manifest, rows and results record them, and the
+    runs are those of the simulator with the same settings."""
+    import yaml
+
+    from uav4pe_experiments.simulator import run_mission
+    ring = tmp_path / 'inputs' / 'ring.map'
+    ring.parent.mkdir()
+    ring.write_text('name: ring\ncell_size_m: 0.25\nstart_cell: 2 3\ngrid:\nXXXXXXXXX\nXUUUUUUUX\nXUGGGUUTX\n'
+                    'XUUUUUUUX\nXXXXXXXXX\n')
+    nav = tmp_path / 'inputs' / 'slow.yaml'
+    settings = yaml.safe_load(resources.find('uav4pe_navigation', 'config', 'navigation.yaml').read_text())
+    settings['flight_goals']['velocity_horizontal_m_s'] = 0.4
+    nav.write_text(yaml.safe_dump(settings))
+    manifest = campaign.plan_campaign(tmp_path / 'data', ['conf7.1'], [str(ring), 'map-16A'], 1, 'sim', 0, 60.0,
+                                      datetime.datetime(2024, 2, 3, 4, 5, 6), navigation=str(nav))
+    ring.unlink()  # the campaign keeps its own copies
+    nav.unlink()
+    loaded = campaign.load_manifest(manifest.path)
+    assert (loaded.maps, loaded.navigation, loaded.vision) == (['ring', 'map-16A'], 'slow', False)
+    assert (tmp_path / 'data' / loaded.map_files['ring']).is_file()
+    assert campaign.run_campaign(loaded, backends.LocalBackend(1)).present == 2
+    rows = {row['map']: row for row in campaign.result_rows(tmp_path / 'data')}
+    assert rows['ring']['mapFile'] == str(ring) and rows['map-16A']['mapFile'] == ''
+    assert {row['navigation'] for row in rows.values()} == {'slow'}
+    spec = next(s for s in loaded.specs() if s.map_name == 'ring')
+    direct = run_mission('conf7.1', campaign._load_map('ring', spec.map_text), spec.seed, max_run_time_s=60.0,
+                         navigation=campaign._navigation_settings(spec))
+    assert rows['ring']['actionSequence'] == direct.actionSequence
+    assert rows['ring']['exploredArea'] == direct.exploredArea
+    default = run_mission('conf7.1', campaign._load_map('ring', spec.map_text), spec.seed, max_run_time_s=60.0)
+    assert default.pathLength_m != direct.pathLength_m  # the settings file changed the flight
+
+
+def test_bad_navigation_and_map_names_leave_nothing(tmp_path):
+    for options, message in ((dict(navigation='warp'), "--navigation: unknown navigation settings 'warp'"),
+                             (dict(maps=['nowhere.map']), '--maps: nowhere.map: map file not found')):
+        args = dict(out=tmp_path / 'data', confs=['conf0'], maps=['map-16A'], runs=1, mode='sim', base_seed=0,
+                    max_run_time_s=None, now=datetime.datetime(2023, 1, 1))
+        args.update(options)
+        with pytest.raises(CampaignError, match=message):
+            campaign.plan_campaign(**args)
+        assert not (tmp_path / 'data').exists()

@@ -54,9 +54,9 @@ def test_sim_plot_flag_on_a_custom_map(tmp_path, capsys):
     assert sim_cli.main(['--conf', 'conf0', '--map', str(custom), '--out', str(tmp_path / 'out'),
                          '--max-run-time', '80', '--plot']) == 0
     out = capsys.readouterr().out
-    png = tmp_path / 'out' / 'conf0_ring_seed0.plot.png'
+    png = tmp_path / 'out' / 'conf0_ring_seed0_80s.plot.png'
     assert f'plot: {png}' in out and png.read_bytes()[:8] == PNG
-    assert f"files: {tmp_path / 'out' / 'conf0_ring_seed0.events.jsonl'} and" in out
+    assert f"files: {tmp_path / 'out' / 'conf0_ring_seed0_80s.events.jsonl'} and" in out
 
 
 def test_an_old_log_without_track_events_still_gives_a_picture(flown, tmp_path):
@@ -111,3 +111,18 @@ def test_report_plots_every_run_of_a_campaign(tmp_path):
     assert not (tmp_path / 'r2').exists()
     result = json.loads(sorted((tmp_path / 'data').rglob('*_result.json'))[0].read_text())
     assert result['csv_row']['maxRunTime'] == 60.0
+
+
+def test_report_plots_the_runs_of_a_users_map(tmp_path):
+    import datetime
+
+    from uav4pe_experiments import backends, campaign
+    ring = tmp_path / 'ring.map'
+    ring.write_text('name: ring\ncell_size_m: 0.25\nstart_cell: 2 3\ngrid:\nXXXXXXXX\nXUUUUUUX\nXUGGGUTX\n'
+                    'XUUUUUUX\nXXXXXXXX\n')
+    manifest = campaign.plan_campaign(tmp_path / 'data', ['conf0'], [str(ring)], 1, 'sim', 0, 40.0,
+                                      datetime.datetime(2024, 1, 2, 3, 4, 5))
+    campaign.run_campaign(manifest, backends.LocalBackend(1))
+    ring.unlink()  # the campaign's copy is what the picture uses
+    assert cli.main(['report', str(tmp_path / 'data'), '--plots', '--quiet', '--out', str(tmp_path / 'r')]) == 0
+    assert [p.name for p in (tmp_path / 'r' / 'runs').rglob('*_plot.png')] == ['ring_logRun_N0_plot.png']

@@ -1,5 +1,6 @@
 """Configuration search: objective, resumable SQLite study, best configuration accepted by run."""
 import datetime
+import re
 
 import pytest
 
@@ -43,7 +44,7 @@ def test_study_resumes_and_writes_a_config_run_accepts(tmp_path):
     best = load_config(tmp_path / 'best.yaml')
     assert best.name == 'conf-best'
     assert best.discount == pytest.approx(study.best_params['discount'], abs=1e-4)
-    assert best.rewards.exploring == pytest.approx(study.best_params['exploring'], abs=1e-3)
+    assert best.rewards.exploring == pytest.approx(study.best_params['rewards.exploring'], abs=1e-3)
     for key, (low, high) in search.SEARCH_SPACE.items():
         assert low <= study.best_params[key] <= high
     manifest = campaign.plan_campaign(tmp_path / 'data', [str(tmp_path / 'best.yaml')], ['map-16B'], 1, 'sim', 0,
@@ -81,3 +82,41 @@ def test_a_search_whose_trials_keep_failing_stops_with_the_reason(tmp_path):
             search.run_search(_settings(tmp_path, 5, mode='crash-test'), lambda: backends.LocalBackend(1))
     finally:
         del campaign.MODES['crash-test']
+
+
+def test_a_search_over_solver_settings_on_a_users_map_and_navigation(tmp_path):
+    space = tmp_path / 'space.yaml'
+    space.write_text('max_depth: {low: 3, high: 12, int: true}\nsolver.tree_queries: {low: 50, high: 400, int: true, '
+                     'log: true}\nsolver.exploration_constant: [0.5, 20]\n')
+    ring = tmp_path / 'ring.map'
+    ring.write_text('name: ring\ncell_size_m: 0.25\nstart_cell: 2 3\ngrid:\nXXXXXXXX\nXUUUUUUX\nXUGGGUTX\n'
+                    'XUUUUUUX\nXXXXXXXX\n')
+    settings = _settings(tmp_path, 2, maps=[str(ring)], navigation='navigation_as_run',
+                         space=search.load_search_space(space))
+    study = search.run_search(settings, lambda: backends.LocalBackend(1))
+    assert all(set(t.params) == {'max_depth', 'solver.tree_queries', 'solver.exploration_constant'}
+               for t in study.trials)
+    documents = _documents(tmp_path / 'trials')
+    assert {d['csv_row']['map'] for d in documents} == {'ring'}
+    assert {d['csv_row']['navigation'] for d in documents} == {'navigation_as_run'}
+    assert {d['mission']['treeQueriesTotal'] // d['csv_row']['actionsTotal'] for d in documents} == \
+        {t.params['solver.tree_queries'] for t in study.trials}
+    from uav4pe_mission_planner.config import load_config
+    best = load_config(tmp_path / 'best.yaml')
+    assert best.max_depth == study.best_params['max_depth']
+    assert best.solver.tree_queries == study.best_params['solver.tree_queries']
+    assert best.rewards.exploring == 50.0  # not searched: the base configuration's
+
+
+@pytest.mark.parametrize('text, message', [
+    ('rewards.speed: [0, 1]\n', "key 'rewards.speed' cannot be searched"),
+    ('discount: [0.9, 0.5]\n', 'key discount: low (0.9) must be below high (0.5)'),
+    ('max_depth: {low: 1.5, high: 3, int: false}\n', 'key max_depth: an integer parameter'),
+    ('solver.exploration_constant: {low: 0, high: 3, log: true}\n', 'a log range needs low > 0'),
+    ('- discount\n', 'must be a mapping'),
+])
+def test_bad_search_space_files_are_named(tmp_path, text, message):
+    path = tmp_path / 'space.yaml'
+    path.write_text(text)
+    with pytest.raises(CampaignError, match=re.escape(f'{path}: ') + '.*' + re.escape(message)):
+        search.load_search_space(path)

@@ -56,7 +56,7 @@ def test_planner_conf0_and_observations_follow_the_flight_state(tmp_path):
 def test_result_and_event_files(tmp_path):
     result = run_mission("conf7.1", "map-16AD", 1, out_dir=tmp_path, max_run_time_s=120)
     names = sorted(os.listdir(tmp_path))
-    assert names == ["conf7.1_map-16AD_seed1.events.jsonl", "conf7.1_map-16AD_seed1.result.json"]
+    assert names == ["conf7.1_map-16AD_seed1_120s.events.jsonl", "conf7.1_map-16AD_seed1_120s.result.json"]
     record = json.loads((tmp_path / names[1]).read_text())
     assert record["schema_version"] == SCHEMA_VERSION and record["conf"] == "conf7.1"
     assert record["actionsTotal"] == len(record["actionSequence"]) == 12
@@ -113,7 +113,7 @@ def test_cli_runs_the_main_job_and_rejects_bad_input(tmp_path, capsys):
                          "--max-run-time", "60"]) == 0
     out = capsys.readouterr().out
     assert "conf0 on map-16B, seed 2" in out and "max_run_time" in out
-    assert (tmp_path / "conf0_map-16B_seed2.result.json").is_file()
+    assert (tmp_path / "conf0_map-16B_seed2_60s.result.json").is_file()
     assert sim_cli.main(["--map", "nowhere", "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown map 'nowhere'" in err[0]

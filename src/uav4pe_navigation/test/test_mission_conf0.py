@@ -17,7 +17,7 @@ SAFE = 0
 class TestConf0Mission(unittest.TestCase):
     def test_explores_everything_finds_target_lands_safe(self):
         out = rospy.get_param("~out")
-        path = os.path.join(out, "conf0_map-16AD_seed0.result.json")
+        path = os.path.join(out, "conf0_map-16AD_seed0_vision.result.json")
         remove_stale(path)
         watch = MissionWatch()
         result = wait_for_result(path, timeout_wall_s=150)

@@ -41,7 +41,7 @@ class Recorder:
 class TestVisionMission(unittest.TestCase):
     def test_camera_finds_the_target(self):
         out = rospy.get_param("~out")
-        path = os.path.join(out, "conf0_map-16A_seed0.result.json")
+        path = os.path.join(out, "conf0_map-16A_seed0_vision.result.json")
         remove_stale(path)
         watch = MissionWatch()
         surfaces = Recorder("/uav4pe_vision/surface", SurfaceObservation)

@@ -8,6 +8,13 @@ Layout (as the original's ``run_experiment.py``)::
         <map>/<map>_logRun_N<k>_.jsonl       each run's event log
         <map>/<map>_logRun_N<k>_result.json  each run's result (with the results-CSV row under "csv_row")
     <out>/campaign-<yy-mm-ddTHH-MM-SS>.json  the manifest: what the campaign is, used by --resume
+    <out>/inputs-<yy-mm-ddTHH-MM-SS>/        copies of the user's own map files and navigation settings file
+
+What a campaign runs with is chosen once and recorded in the manifest and in every result row (``csv_row``):
+configurations (shipped names or files), maps (shipped names or ``.map`` files: the file's text travels to the
+workers, so they need no shared file system), the navigation settings (a preset such as ``navigation`` or
+``navigation_as_run``, or a YAML file) and whether the camera and the vision detector find the target
+(``vision``; without it reaching the target cell finds it).
 
 Guarantees:
 
@@ -48,6 +55,7 @@ from uav4pe_experiments.extract import ACTION_PREFIXES, RESULT_SUFFIX
 from uav4pe_experiments.files import write_bytes
 
 MANIFEST_FORMAT = 'uav4pe-experiments/campaign/1'
+DEFAULT_NAVIGATION = 'navigation'
 RESULT_FORMAT = 'uav4pe-experiments/run-result/1'
 LOG_SUFFIX = '_.jsonl'
 
@@ -91,7 +99,7 @@ def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str
     from uav4pe_experiments import simulator
     result = simulator.run_mission(conf=spec.conf, map_name=grid_map, seed=spec.seed, out_dir=workdir,
                                    max_run_time_s=spec.max_run_time_s, policy=make_policy(config, spec.seed),
-                                   run_name='run')
+                                   run_name='run', navigation=_navigation_settings(spec), vision=spec.vision)
     return result.to_record(), workdir / str(result.eventLog)
 
 
@@ -140,6 +148,16 @@ class RunSpec:
     seed: int
     max_run_time_s: float
     exp_dir: str  # relative to the campaign output root: <type>/<conf>/Exp-<stamp>
+    navigation: str = DEFAULT_NAVIGATION  # preset name, or the settings file's stem (its text below)
+    navigation_text: str = ''             # the YAML of a user's settings file ('' for a shipped preset)
+    vision: bool = False                  # camera and vision detector find the target
+    map_text: str = ''                    # the map file's text for a user's own map ('' for a shipped map)
+    map_file: str = ''                    # where that map file came from (for the records)
+
+    @property
+    def navigation_label(self) -> str:
+        """The navigation settings as the results name them (``navigation_as_run``, ``+vision`` with vision)."""
+        return self.navigation + ('+vision' if self.vision else '')
 
     @property
     def key(self) -> str:
@@ -157,7 +175,8 @@ class RunSpec:
 
     def describe(self) -> Dict[str, Any]:
         fields = dataclasses.asdict(self)
-        del fields['config_text']
+        for name in ('config_text', 'navigation_text', 'map_text'):
+            del fields[name]
         return fields
 
 
@@ -181,9 +200,24 @@ def _load_config_text(text: str, suffix: str, name: str):
 
 
 @functools.lru_cache(maxsize=16)
-def _load_map(name: str):
-    from uav4pe_environments.maps import load_map
-    return load_map(name)
+def _load_map(name: str, text: str = '', source: str = ''):
+    """A shipped map by name, or a user's map from its file text (as the worker received it)."""
+    from uav4pe_environments.maps import load_map, parse_map
+    return parse_map(text, source=source or name) if text else load_map(name)
+
+
+@functools.lru_cache(maxsize=16)
+def _load_navigation_text(text: str, name: str):
+    from uav4pe_navigation.config import load_navigation_config
+    with tempfile.TemporaryDirectory(prefix='uav4pe-nav-') as folder:
+        path = Path(folder) / f'{name}.yaml'
+        path.write_text(text, encoding='utf-8')
+        return load_navigation_config(path)
+
+
+def _navigation_settings(spec: 'RunSpec'):
+    """What the simulator takes as navigation: the preset name, or the settings parsed from the file's text."""
+    return _load_navigation_text(spec.navigation_text, spec.navigation) if spec.navigation_text else spec.navigation
 
 
 def csv_row(spec: RunSpec, exp_folder: str, mission: Dict[str, Any]) -> Dict[str, Any]:
@@ -197,7 +231,8 @@ def csv_row(spec: RunSpec, exp_folder: str, mission: Dict[str, Any]) -> Dict[str
         'actionsCount': [sequence.count(code) for code in range(len(ACTION_PREFIXES))],
         'actionSequence': sequence,
         # the extract.EXTRA_COLUMNS: what else the comparisons group and test by
-        'maxRunTime': float(spec.max_run_time_s), 'mode': spec.mode,
+        'maxRunTime': float(spec.max_run_time_s), 'mode': spec.mode, 'navigation': spec.navigation,
+        'vision': bool(spec.vision), 'mapFile': spec.map_file,
         'flightTime': mission.get('flightTime_s'), 'emergencyLandings': mission.get('emergencyLandings'),
         'unsafeEvents': mission.get('unsafeEvents'),
     }
@@ -207,11 +242,12 @@ def execute_run(spec: RunSpec) -> RunPayload:
     """Run one mission in a private temporary folder and return its result and log (runs on a worker)."""
     mode = mode_spec(spec.mode)
     config = _load_config_text(spec.config_text, spec.config_suffix, spec.conf)
-    grid_map = _load_map(spec.map_name)
+    grid_map = _load_map(spec.map_name, spec.map_text, spec.map_file)
     with tempfile.TemporaryDirectory(prefix='uav4pe-run-') as folder:
         mission, log_path = mode.resolve()(spec, config, grid_map, Path(folder))
         log_bytes = Path(log_path).read_bytes() if Path(log_path).is_file() else b''
-    mission = dict(mission, eventLog=spec.log_path(Path('.')).name)  # the name it gets in the data folder
+    # the name the log gets in the data folder, and the settings by their campaign name (not a temporary file's)
+    mission = dict(mission, eventLog=spec.log_path(Path('.')).name, navigationSettings=spec.navigation_label)
     row = csv_row(spec, Path(spec.exp_dir).name, mission)
     document = {'format': RESULT_FORMAT, 'run': spec.describe(), 'csv_row': row, 'mission': mission}
     return RunPayload(spec.key, json.dumps(document, indent=1, sort_keys=True) + '\n', zlib.compress(log_bytes, 6),
@@ -277,6 +313,11 @@ class Manifest:
     maps: List[str]
     confs: List[ConfEntry]
     path: Path = dataclasses.field(default=Path(), compare=False)
+    navigation: str = DEFAULT_NAVIGATION  # preset name or the stem of the settings file
+    navigation_copy: str = ''             # relative path of the settings file's copy ('' for a preset)
+    vision: bool = False
+    map_files: Dict[str, str] = dataclasses.field(default_factory=dict)  # map name -> relative path of its copy
+    map_sources: Dict[str, str] = dataclasses.field(default_factory=dict)  # map name -> the file it came from
 
     @property
     def root(self) -> Path:
@@ -292,8 +333,17 @@ class Manifest:
         data['format'] = MANIFEST_FORMAT
         return json.dumps(data, indent=1) + '\n'
 
+    def _read(self, relative: str, what: str) -> str:
+        path = self.root / relative
+        try:
+            return path.read_text(encoding='utf-8')
+        except OSError as exc:
+            raise CampaignError(f'{path}: {what} copy unreadable: {exc.strerror}')
+
     def specs(self) -> Iterator[RunSpec]:
         """Every run, in the original's loop order (run outer, map inner), one configuration after another."""
+        navigation_text = self._read(self.navigation_copy, 'navigation settings') if self.navigation_copy else ''
+        map_texts = {name: self._read(copy, 'map file') for name, copy in self.map_files.items()}
         for conf in self.confs:
             copy_path = self.root / conf.copy
             try:
@@ -305,7 +355,8 @@ class Manifest:
                     yield RunSpec(self.mode, self.experiment_type, conf.name, text, copy_path.suffix, map_name,
                                   run_index,
                                   derive_seed(self.base_seed, conf.seed_name or conf.name, map_name, run_index),
-                                  conf.max_run_time_s, conf.exp_dir)
+                                  conf.max_run_time_s, conf.exp_dir, self.navigation, navigation_text,
+                                  self.vision, map_texts.get(map_name, ''), self.map_sources.get(map_name, ''))
 
 
 def load_manifest(path: Path) -> Manifest:
@@ -326,27 +377,54 @@ def load_manifest(path: Path) -> Manifest:
     try:
         confs = [ConfEntry(**entry) for entry in data['confs']]
         return Manifest(data['created'], data['mode'], data['experiment_type'], int(data['base_seed']),
-                        int(data['runs']), list(data['maps']), confs, path)
+                        int(data['runs']), list(data['maps']), confs, path,
+                        str(data.get('navigation', DEFAULT_NAVIGATION)), str(data.get('navigation_copy', '')),
+                        bool(data.get('vision', False)), dict(data.get('map_files', {})),
+                        dict(data.get('map_sources', {})))
     except (KeyError, TypeError) as exc:
         raise CampaignError(f'{path}: campaign manifest lacks or mistypes key {exc}')
 
 
+def is_file_argument(text: str, suffixes: Sequence[str]) -> bool:
+    """Whether a command-line value names a file (a path, or a name with one of ``suffixes``) or a shipped name."""
+    return os.sep in text or text.lower().endswith(tuple(suffixes))
+
+
 def resolve_maps(names: Sequence[str]) -> List[str]:
+    """The map names of ``--maps`` (shipped names, ``.map`` files, or all); see ``resolve_map_files``."""
+    return [name for name, _path in resolve_map_files(names)]
+
+
+def resolve_map_files(names: Sequence[str]) -> List[Tuple[str, Optional[Path]]]:
+    """(map name, its file or None for a shipped map) of every ``--maps`` value, each loaded and checked."""
     from uav4pe_environments.maps import MapError, PUBLISHED_MAPS, load_map
     if not names or list(names) == ['all']:
-        return list(PUBLISHED_MAPS)
+        return [(name, None) for name in PUBLISHED_MAPS]
     resolved = []
     for name in names:
         try:
-            load_map(name)
+            grid = load_map(name)
         except MapError as exc:
             raise CampaignError(f'--maps: {exc}')
-        if os.sep in name or name.endswith('.map'):
-            raise CampaignError(f'--maps {name}: give a shipped map name (workers load maps by name)')
-        resolved.append(name)
-    if len(set(resolved)) != len(resolved):
-        raise CampaignError('--maps: a map is listed twice')
+        resolved.append((grid.name, Path(name) if is_file_argument(name, ('.map',)) else None))
+    seen = [name for name, _path in resolved]
+    if len(set(seen)) != len(seen):
+        raise CampaignError(f'--maps: two maps have the same name ({", ".join(seen)}); map files are told apart by '
+                            f'the name: line inside them')
     return resolved
+
+
+def resolve_navigation(name_or_path: str) -> Tuple[str, Optional[Path]]:
+    """(settings name, file or None for a preset) of ``--navigation``, loaded and checked."""
+    from uav4pe_navigation.config import ConfigError, load_navigation_config
+    try:
+        load_navigation_config(name_or_path)
+    except ConfigError as exc:
+        raise CampaignError(f'--navigation: {exc}')
+    if is_file_argument(name_or_path, ('.yaml', '.yml')):
+        path = Path(name_or_path)
+        return path.stem, path
+    return name_or_path, None
 
 
 def resolve_conf(name_or_path: str):
@@ -373,8 +451,10 @@ def shipped_conf_names() -> List[str]:
 
 
 def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: int, mode: str, base_seed: int,
-                  max_run_time_s: Optional[float], now: datetime.datetime, seed_name: str = '') -> Manifest:
-    """Validate everything, create the Exp folders with the configuration copies, write the manifest.
+                  max_run_time_s: Optional[float], now: datetime.datetime, seed_name: str = '',
+                  navigation: str = DEFAULT_NAVIGATION, vision: bool = False) -> Manifest:
+    """Validate everything, create the Exp folders with the configuration copies (and the copies of map and
+    navigation files), write the manifest.
 
     ``seed_name`` replaces the configuration name in the seed derivation (a search gives every trial the same
     seeds so that trials differ only by their parameters).
@@ -384,7 +464,9 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
         raise CampaignError(f'--runs must be at least 1, got {runs}')
     if max_run_time_s is not None and not max_run_time_s > 0:
         raise CampaignError(f'--max-run-time must be positive, got {max_run_time_s}')
-    map_names = resolve_maps(maps)
+    map_entries = resolve_map_files(maps)
+    map_names = [name for name, _path in map_entries]
+    navigation_name, navigation_file = resolve_navigation(navigation)
     names = shipped_conf_names() if list(confs) == ['all'] else list(confs)
     if not names:
         raise CampaignError('--conf: give at least one configuration (a shipped name, a file, or all)')
@@ -397,7 +479,7 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
     while True:  # one Exp folder name per campaign; never reuse an existing one
         stamp = timestamp(stamp_time)
         manifest_path = out / f'campaign-{stamp}.json'
-        clash = manifest_path.exists() or any(
+        clash = manifest_path.exists() or (out / f'inputs-{stamp}').exists() or any(
             (out / mode_info.experiment_type / config.name / f'Exp-{stamp}').exists() for config, _ in loaded)
         if not clash:
             break
@@ -410,8 +492,20 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
         shutil.copyfile(source, out / copy)
         run_time = max_run_time_s if max_run_time_s is not None else max(config.max_run_time_s)
         entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name))
+    inputs = f'inputs-{stamp}'
+    map_files, map_sources = {}, {}
+    for name, path in map_entries:
+        if path is not None:
+            map_files[name] = f'{inputs}/{name}.map'
+            map_sources[name] = str(path)
+            write_bytes(out / map_files[name], path.read_bytes())
+    navigation_copy = ''
+    if navigation_file is not None:
+        navigation_copy = f'{inputs}/{navigation_file.name}'
+        write_bytes(out / navigation_copy, navigation_file.read_bytes())
     manifest = Manifest(stamp_time.isoformat(timespec='seconds'), mode, mode_info.experiment_type, int(base_seed),
-                        int(runs), map_names, entries, manifest_path)
+                        int(runs), map_names, entries, manifest_path, navigation_name, navigation_copy,
+                        bool(vision), map_files, map_sources)
     write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
     return manifest
 

@@ -87,13 +87,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         backend = make_backend(args.workers, args.scheduler)  # before any folder is made: a bad address leaves none
         try:
             manifest = campaign.plan_campaign(Path(args.out), args.conf, args.maps, args.runs, args.mode,
-                                              args.seed, args.max_run_time, datetime.datetime.now())
+                                              args.seed, args.max_run_time, datetime.datetime.now(),
+                                              navigation=args.navigation, vision=args.vision)
         except BaseException:
             backend.close(cancel=True)
             raise
     print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
-          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}',
-          file=sys.stderr)
+          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}, '
+          f'navigation {manifest.navigation}, vision {"on" if manifest.vision else "off"}', file=sys.stderr)
     update, close = progress_printer(args.quiet, 'runs')
     try:
         progress = campaign.run_campaign(manifest, backend, update)
@@ -241,13 +242,20 @@ def _plot_runs(inputs: Sequence[str], out: Path, quiet: bool) -> List[Path]:
 
 
 def _campaign_map(result_path: Path):
-    """The map a campaign run flew, as its result document records it (a file for a user's own map)."""
+    """The map file of a campaign run on a user's own map: the campaign's copy (``inputs-*/<map>.map`` in the
+    campaign root above the result), else the file it came from; None for a shipped map."""
     import json
     try:
         run = json.loads(result_path.read_text(encoding='utf-8')).get('run', {})
     except (OSError, ValueError):
         return None  # runplot.read_run reports the file
-    return run.get('map_file') or None
+    if not run.get('map_file'):
+        return None
+    for folder in result_path.parents:
+        copies = sorted(folder.glob(f'inputs-*/{run["map_name"]}.map'))
+        if copies:
+            return copies[-1]
+    return run['map_file']
 
 
 def _side_label(item: str) -> str:
@@ -274,6 +282,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
     labels = args.labels or [_side_label(item) for item in args.inputs]
     for item, label in zip(args.inputs, labels):
         sides.append(compare.Side(label, _load_tables([item]), [item]))
+    if args.maps:
+        from uav4pe_experiments import campaign
+        names = campaign.resolve_maps(args.maps)
+        sides = [compare.Side(s.label, s.data[s.data['map'].isin(names)], s.sources) for s in sides]
     out = Path(args.out) if args.out else Path(f'comparison-{_timestamp()}')
     path = compare.comparison_report(sides, out, by=args.by)
     print(f'report -> {path} and {path.with_suffix(".html")}')
@@ -296,9 +308,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('run', help='run configurations x maps x runs (local pool or Dask), resumable')
     p.add_argument('--conf', nargs='+', metavar='NAME|FILE', help="shipped configuration names, YAML/INI files, "
                    "or 'all' (every shipped configuration)")
-    p.add_argument('--maps', nargs='+', default=['all'], help="map names or 'all' (default: the four maps)")
+    p.add_argument('--maps', nargs='+', default=['all'], help="map names, .map files or 'all' (default: the four "
+                   "published maps)")
     p.add_argument('--runs', type=int, default=12, help='repetitions per configuration and map (default 12)')
     p.add_argument('--mode', default='sim', help='sim (headless simulator, default), ros-sim or emulation')
+    p.add_argument('--navigation', default='navigation', metavar='PRESET|FILE',
+                   help='navigation settings: a preset (navigation, the default; navigation_as_run, the 2022 '
+                        'behaviour) or a YAML file')
+    p.add_argument('--vision', action='store_true', help='the camera and the vision detector find the target '
+                   '(default: reaching the target cell finds it)')
     p.add_argument('--max-run-time', type=float, metavar='S',
                    help="seconds of mission time per run (default: each configuration's longest max_run_time_s)")
     p.add_argument('--seed', type=int, default=0, help='base seed; run seeds derive from (seed, conf, map, run)')
@@ -342,6 +360,8 @@ def build_parser() -> argparse.ArgumentParser:
                    '(default with one input: the 2022 CSVs)')
     p.add_argument('--baseline-type', default='simulation', choices=extract.EXPERIMENT_TYPES + ('all',),
                    help="rows of the baseline to compare with (default simulation; 'all' for every type)")
+    p.add_argument('--maps', nargs='+', metavar='NAME|FILE', help='compare only the runs on these maps (names or '
+                   '.map files)')
     p.add_argument('--by', nargs='+', default=list(DEFAULT_STUDY_GROUPS), metavar='COLUMN',
                    help='group columns (default: conf map type; also mode, navigation, vision, mapFile); the '
                         'run length is always one')

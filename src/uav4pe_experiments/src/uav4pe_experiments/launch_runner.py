@@ -61,19 +61,31 @@ def start_master(env: Dict[str, str], log_path: pathlib.Path) -> Tuple[subproces
 
 def run_launch(spec, grid_map, workdir, launch_file: str, extra_args: Iterable[str] = (), timeout_s: float = 900.0,
                label: str = "run") -> Tuple[Dict[str, Any], pathlib.Path]:
-    """Run `launch_file` of uav4pe_navigation for `spec` (conf text, map, seed, max run time) in `workdir`;
-    returns (result record, event-log path)."""
+    """Run `launch_file` of uav4pe_navigation for `spec` (conf text, map, seed, max run time, navigation settings,
+    vision) in `workdir`; returns (result record, event-log path). A user's map or navigation file travels in the
+    spec as text and is written into `workdir` for the launch."""
     workdir = pathlib.Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     conf_path = workdir / ("%s%s" % (spec.conf, spec.config_suffix or ".yaml"))  # the loader names it by file
     conf_path.write_text(spec.config_text, encoding="utf-8")
+    map_arg = getattr(grid_map, "name", spec.map_name)
+    if getattr(spec, "map_text", ""):  # a user's own map: its file as the campaign copied it
+        map_path = workdir / ("%s.map" % spec.map_name)
+        map_path.write_text(spec.map_text, encoding="utf-8")
+        map_arg = str(map_path)
+    navigation_arg = getattr(spec, "navigation", "navigation")
+    if getattr(spec, "navigation_text", ""):  # a user's own navigation settings file
+        navigation_path = workdir / ("%s.yaml" % spec.navigation)
+        navigation_path.write_text(spec.navigation_text, encoding="utf-8")
+        navigation_arg = str(navigation_path)
     ros_home = workdir / "ros_home"
     ros_home.mkdir(exist_ok=True)
     log_path = workdir / ("%s.log" % label)
     master, env = start_master(dict(os.environ, ROS_HOME=str(ros_home)), log_path)
     args = ["roslaunch", "uav4pe_navigation", launch_file, "conf:=%s" % conf_path,
-            "map:=%s" % getattr(grid_map, "name", spec.map_name), "seed:=%d" % (int(spec.seed) % SEED_MODULUS),
-            "max_run_time:=%s" % float(spec.max_run_time_s), "out:=%s" % workdir, "run_name:=run"]
+            "map:=%s" % map_arg, "seed:=%d" % (int(spec.seed) % SEED_MODULUS),
+            "max_run_time:=%s" % float(spec.max_run_time_s), "out:=%s" % workdir, "run_name:=run",
+            "navigation:=%s" % navigation_arg, "vision:=%s" % ("true" if getattr(spec, "vision", False) else "false")]
     args += list(extra_args)
     try:
         with open(log_path, "a") as log:

@@ -2,16 +2,12 @@
 emulator in lock-step) on a private master (`launch_runner`).
 
 Campaign mode runner (`uav4pe_experiments.campaign.ModeSpec` signature): `run_ros_simulation(spec, config, grid_map,
-workdir) -> (result dict, event-log path)`. Target detection is by position (vision off), as in the headless
-`sim` mode, so both modes fly the same mission for the same seed; set UAV4PE_ROS_SIM_VISION=1 to run the camera
-and the vision node in the loop.
+workdir) -> (result dict, event-log path)`. The campaign's `vision` setting (`run --vision`) chooses whether the
+camera and the vision node find the target; without it, as in the headless `sim` mode, reaching the target cell
+finds it, so both modes fly the same mission for the same seed.
 """
-import os
-
 from uav4pe_experiments.launch_runner import run_launch
 
 
 def run_ros_simulation(spec, config, grid_map, workdir, timeout_s=900.0):
-    vision = os.environ.get("UAV4PE_ROS_SIM_VISION", "0") not in ("", "0", "false")
-    return run_launch(spec, grid_map, workdir, "simulation.launch", ["vision:=%s" % ("true" if vision else "false")],
-                      timeout_s=timeout_s, label="ros-simulation")
+    return run_launch(spec, grid_map, workdir, "simulation.launch", timeout_s=timeout_s, label="ros-simulation")

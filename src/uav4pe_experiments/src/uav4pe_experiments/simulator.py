@@ -37,7 +37,8 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
                 out_dir: Optional[Union[str, os.PathLike]] = None, max_run_time_s: Optional[float] = None,
                 navigation: Union[str, NavigationConfig] = "navigation", policy: Any = None,
                 decision_period_s: float = 10.0, run_name: Optional[str] = None, vision: Any = False) -> MissionResult:
-    """Run one mission; with ``out_dir`` write ``<run>.events.jsonl`` and ``<run>.result.json`` there.
+    """Run one mission; with ``out_dir`` write ``<run>.events.jsonl`` and ``<run>.result.json`` there (``run_name``,
+    default :meth:`~uav4pe_navigation.mission_setup.MissionSetup.run_name`: every result-changing setting).
 
     ``policy`` (an object with reset/act/observe) replaces the planner built from ``conf``; then
     ``max_run_time_s`` is required.
@@ -91,7 +92,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         timing["vision_s"] = round(camera.vision_s, 4)
     result = loop.finish(now, end_reason, vehicle.dynamics.armed_time_s, timing)
     if out_dir is not None:
-        recorder.write(result, out_dir, run_name)
+        recorder.write(result, out_dir, run_name or setup.run_name(decision_period_s))
     return result
 
 

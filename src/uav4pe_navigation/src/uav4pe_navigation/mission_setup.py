@@ -18,6 +18,10 @@ from uav4pe_mission_planner.config import load_config
 from uav4pe_navigation.config import NavigationConfig, load_navigation_config
 
 
+DEFAULT_NAVIGATION = "navigation"
+DEFAULT_PLANNING_PERIOD_S = 10.0
+
+
 class MissionSetupError(ValueError):
     """A mission input that cannot be used (the message says which and why)."""
 
@@ -49,6 +53,24 @@ class MissionSetup:
     config: Any                   # the planner configuration (uav4pe_mission_planner.config), or None
     seed: int
     max_run_time_s: float
+
+    def run_name(self, planning_period_s: float = DEFAULT_PLANNING_PERIOD_S) -> str:
+        """The run's file name stem: ``<conf>_<map>_seed<seed>`` and every setting that changes the result when it
+        is not the default: the navigation settings (``_navigation_as_run``, a file's stem), the target detection
+        override (``_vision``), a run length other than the configuration's (``_600s``) and a planning period
+        other than 10 s (``_period5s``). Two runs with different settings never share a name."""
+        parts = ["%s_%s_seed%d" % (self.conf_name, self.grid.name, self.seed)]
+        settings, _, detection = self.navigation_name.partition("+")
+        stem = os.path.splitext(os.path.basename(settings))[0]
+        if stem != DEFAULT_NAVIGATION:
+            parts.append(stem)
+        if detection:
+            parts.append(detection)
+        if self.config is None or self.max_run_time_s != default_max_run_time(self.config):
+            parts.append("%gs" % self.max_run_time_s)
+        if planning_period_s != DEFAULT_PLANNING_PERIOD_S:
+            parts.append("period%gs" % planning_period_s)
+        return "_".join(parts)
 
     @property
     def max_decisions(self) -> Optional[int]:

@@ -28,7 +28,8 @@ Parameters
   (~failsafe_hover_s = 5) lands on the nearest safe cell. ~vision_rate_hz (0 = do not wait): the camera's frame
   rate; with vision detection the tick at or after each frame time waits up to ~vision_wait_s (5.0;
   ~first_vision_wait_s = 60) for that frame's results; after a timeout the node warns and stops waiting.
-  ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "").
+  ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "" = the
+  conf, map and seed and every non-default setting that changes the result, ``MissionSetup.run_name``).
   ~run_type (str, "simulation"): the result's type ("simulation", "emulation" or "real"; the CSV's type column).
 The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, or at the
 maximum run time, after writing the event log and the result. Bad parameters stop it at once, named.
@@ -62,7 +63,8 @@ class NavigationNode:
     """Wires the mission loop to ROS; the loop runs in the main thread (`run`), callbacks only convert and queue."""
 
     def __init__(self, setup, settings, out_dir, run_name="", run_type="simulation"):
-        self.grid, self.out_dir, self.run_name = setup.grid, out_dir, run_name
+        self.grid, self.out_dir = setup.grid, out_dir
+        self.run_name = run_name or setup.run_name(settings.planning_period_s)
         self.vehicle = RosEmulatorVehicle(rospy.Publisher("~vehicle_command", VehicleCommand, queue_size=50))
         self.recorder = MissionRecorder(setup.conf_name, self.grid.name, setup.seed, setup.max_run_time_s,
                                         setup.nav_config.strategy, setup.nav_config.battery.model,
@@ -159,7 +161,7 @@ class NavigationNode:
             return None   # shut down from outside: no result
         result = self.loop.finish(self.loop.tick_time(last.header.stamp.to_sec()), reason, self.vehicle.armed_time_s,
                                   timing={"total_s": round(time.perf_counter() - wall0, 4)})
-        path = self.recorder.write(result, self.out_dir, self.run_name or None)
+        path = self.recorder.write(result, self.out_dir, self.run_name)
         rospy.loginfo("navigation: mission over (%s): %s; result %s" % (reason, result.summary(), path))
         print(result.summary(), flush=True)
         print("result: %s" % path, flush=True)
