@@ -26,3 +26,69 @@ def test_rviz_shows_map_colours(rospy_node, spawn, tmp_path):
     assert red > 12 * 1000, red
     assert blue > 20 * 1000, blue
     assert grey > 80 * 1000, grey
+
+
+def _custom_map(path, rows, cols, start, dangerous, target):
+    """A map file: boundary frame, unexplored inside, a 3x3 safe block around ``start``, a dangerous block."""
+    grid = [["X"] * cols] + [["X"] + ["U"] * (cols - 2) + ["X"] for _ in range(rows - 2)] + [["X"] * cols]
+    for r in range(start[0] - 1, start[0] + 2):
+        for c in range(start[1] - 1, start[1] + 2):
+            grid[r][c] = "G"
+    (r0, c0), (r1, c1) = dangerous
+    for r in range(r0, r1):
+        for c in range(c0, c1):
+            grid[r][c] = "R"
+    grid[target[0]][target[1]] = "T"
+    path.write_text("name: %s\ncell_size_m: 0.25\nstart_cell: %d %d\ngrid:\n%s\n"
+                    % (path.stem, start[0], start[1], "\n".join("".join(row) for row in grid)))
+    return path
+
+
+def _masks(image):
+    b, g, r = (image[..., i].astype(int) for i in range(3))
+    return {
+        "green": (g > 120) & (g > r + 60) & (g > b + 60),
+        "red": (r > 120) & (r > g + 60) & (r > b + 60),
+        "blue": (b > 150) & (b > r + 60) & (b > g + 30),
+        "orange": (r > 200) & (g > 90) & (g < 150) & (b < 60),   # the UAV (255, 128, 0), not the path (255, 170, 0)
+        "yellow": (r > 200) & (g > 180) & (b < 60),
+    }
+
+
+@pytest.mark.skipif(shutil.which("rviz") is None or shutil.which("Xvfb") is None, reason="rviz/Xvfb not installed")
+@pytest.mark.parametrize("rows, cols, start, dangerous, target", [
+    (12, 20, (3, 14), ((3, 2), (5, 5)), (3, 17)),      # wider than high, start far from (8, 8)
+    (32, 32, (20, 9), ((5, 20), (9, 26)), (27, 28)),   # twice the published size
+])
+def test_rviz_fits_a_custom_map_at_its_own_start_cell(rospy_node, spawn, tmp_path, rows, cols, start, dangerous,
+                                                      target):
+    from uav4pe_environments.rviz_screenshot import take_screenshot
+    map_path = _custom_map(tmp_path / ("custom%dx%d.map" % (rows, cols)), rows, cols, start, dangerous, target)
+    spawn(sys.executable, os.path.join(HERE, "viz_publisher.py"), str(map_path))
+    image = take_screenshot(tmp_path / "rviz.png", timeout_s=90, map_name=str(map_path))
+    masks = _masks(image)
+    # the render area: the background colour (48, 48, 48) of the view
+    b, g, r = (image[..., i].astype(int) for i in range(3))
+    background = (abs(r - 48) <= 3) & (abs(g - 48) <= 3) & (abs(b - 48) <= 3)
+    by = np.nonzero(background.mean(axis=1) > 0.3)[0]   # rows and columns that are mostly view background
+    bx = np.nonzero(background.mean(axis=0) > 0.3)[0]
+    top, bottom, left, right_edge = by.min(), by.max(), bx.min(), bx.max()
+    inside = np.zeros_like(background)
+    inside[top:bottom + 1, left:right_edge + 1] = True
+    # the map's unexplored cells (grey) lie wholly inside the render area, not cut at its edges
+    grey = (abs(r - g) < 12) & (abs(g - b) < 12) & (r > 125) & (r < 160) & inside
+    cell_px = 0.95 * 0.25 * 60
+    grey &= (grey.sum(axis=0) > 3 * cell_px)[np.newaxis, :]   # the map's columns, not the legend's grey swatch
+    gy, gx = np.nonzero(grey)
+    assert len(gy) > 0.5 * (rows - 2) * (cols - 2) * 0.6 * cell_px ** 2
+    assert gy.min() > top + 5 and gy.max() < bottom - 5 and gx.min() > left + 5 and gx.max() < right_edge - 5
+    # the UAV (published over the map's start cell) is drawn inside the safe block around the start cell
+    on_map = inside.copy()
+    on_map[:, gx.max() + 1:] = False   # not the legend's swatches right of the map
+    oy, ox = np.nonzero(masks["orange"] & on_map)
+    sy, sx = np.nonzero(masks["green"] & on_map)
+    assert len(oy) > 20
+    assert sx.min() < np.median(ox) < sx.max() and sy.min() < np.median(oy) < sy.max()
+    # the legend's swatches right of the map: green, red and yellow among them
+    for colour in ("green", "red", "yellow"):
+        assert np.count_nonzero(masks[colour][:, gx.max() + 5:]) > 50, colour

@@ -5,7 +5,7 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
-catkin_install_python(PROGRAMS scripts/camera scripts/emulator DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/camera scripts/emulator scripts/rviz_view DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY maps rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The uav4pe-* commands: devel/bin for the source tree, <prefix>/bin in an install space (both on PATH via setup.bash).
 catkin_install_python(PROGRAMS scripts/uav4pe-gazebo-world DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

@@ -86,7 +86,8 @@
     <remap from="~state" to="/uav4pe_navigation/state"/>
   </node>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find uav4pe_environments)/rviz/uav4pe.rviz"/>
+  <!-- rviz on the shipped view fitted to this map (grid at its start cell, zoom to its size, legend, camera) -->
+  <node if="$(arg rviz)" pkg="uav4pe_environments" type="rviz_view" name="rviz" args="--map $(arg map)"/>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="uav4pe_bag"
         args="-o $(arg out)/uav4pe -e '/uav4pe_(.*)|/mavlink/(.*)|/tf'"/>

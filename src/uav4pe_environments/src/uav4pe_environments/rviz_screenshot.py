@@ -1,6 +1,8 @@
 """Take a screenshot of rviz with the UAV4PE view, headless, under Xvfb.
 
-    python -m uav4pe_environments.rviz_screenshot OUT.png [--config FILE.rviz] [--timeout-s 40]
+    python -m uav4pe_environments.rviz_screenshot OUT.png [--map MAP | --config FILE.rviz] [--timeout-s 40]
+
+With ``--map`` the view is the shipped one fitted to that map (``rviz_view``), as ``rviz:=true`` shows it.
 
 Needs a running ROS master (ROS_MASTER_URI) with the navigation topics being published. Starts its own Xvfb on a
 free display, starts rviz, and grabs the screen (ImageMagick `import`) until two consecutive frames agree and show
@@ -58,7 +60,11 @@ def _colourful(image):
     return green > 500 and red > 50
 
 
-def take_screenshot(out_path, config=None, timeout_s=40.0, width=1280, height=1024):
+def take_screenshot(out_path, config=None, timeout_s=40.0, width=1280, height=1024, map_name=None):
+    if map_name is not None and config is None:
+        from uav4pe_environments.maps import load_map
+        from uav4pe_environments.rviz_view import write_view
+        config = write_view(load_map(map_name), pathlib.Path(tempfile.mkdtemp(prefix="uav4pe-rviz-")) / "view.rviz")
     config = pathlib.Path(config) if config else default_config()
     if not config.is_file():
         raise FileNotFoundError("rviz configuration not found: %s" % config)
@@ -105,10 +111,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("out", help="PNG file to write")
     parser.add_argument("--config", help="rviz configuration (default: the package's uav4pe.rviz)")
+    parser.add_argument("--map", help="fit the shipped view to this map (name or .map file)")
     parser.add_argument("--timeout-s", type=float, default=40.0)
     args = parser.parse_args(argv)
     try:
-        take_screenshot(args.out, args.config, args.timeout_s)
+        take_screenshot(args.out, args.config, args.timeout_s, map_name=args.map)
     except (RuntimeError, FileNotFoundError, subprocess.TimeoutExpired) as err:
         print("rviz_screenshot: %s" % err, file=sys.stderr)
         return 1

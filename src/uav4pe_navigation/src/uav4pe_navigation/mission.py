@@ -146,6 +146,7 @@ class MissionLoop:
             raise MissionSetupError("max run time must be a positive number of seconds, got %r" % (max_run_time_s,))
         self.executor = executor
         self.recorder = recorder
+        self.last_decision: Optional[Decision] = None
         self.settings = settings
         self.max_run_time_s = float(max_run_time_s)
         self.warn = warn or logging.getLogger(__name__).warning
@@ -218,6 +219,7 @@ class MissionLoop:
         return None
 
     def apply_decision(self, now_s: float, decision: Decision) -> None:
+        self.last_decision = decision   # what the views show: the current action and the belief behind it
         action = int(decision.action)
         self.recorder.decision(now_s, action, decision.info, self.executor.flight_state)
         self.executor.command(action, now_s)

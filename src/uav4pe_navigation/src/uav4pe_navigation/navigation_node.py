@@ -138,7 +138,7 @@ class NavigationNode:
         if second:
             self.path.poses.append(conv.pose_stamped(state.position_enu_m, yaw_rad, stamp))
         if (second or changed) and self.pub_markers.get_num_connections() > 0:
-            self.pub_markers.publish(conv.mission_view(ex, self.grid, state, stamp))
+            self.pub_markers.publish(conv.mission_view(ex, self.grid, state, stamp, self.loop.last_decision))
         if second and self.pub_path.get_num_connections() > 0:
             self.path.header.stamp = stamp
             self.pub_path.publish(self.path)

@@ -3,7 +3,9 @@
 Incoming: planner actions to mission-loop decisions, vision results to vision observations, vehicle status checks.
 Outgoing: the mission state, the map, the map -> base_link transform, poses and the rviz view. Cells are drawn as
 one CUBE_LIST marker with a colour per cell type (`CELL_COLOURS_RGB`, also used by the rviz screenshot test to
-find the map on screen), plus the target, the UAV and a status text line.
+find the map on screen), plus the target, the UAV, a legend of the colours beside the map and a status text line
+above it (flight state, the current action, the belief's most likely state, explored share, battery, target).
+Every position is in the map frame of the harnesses: the world origin at the map's own start cell.
 """
 import math
 
@@ -13,8 +15,9 @@ from uav4pe_msgs.msg import Map as MapMsg
 from uav4pe_msgs.msg import MissionState, SurfaceObservation
 from visualization_msgs.msg import Marker, MarkerArray
 
-from uav4pe_environments import geometry
-from uav4pe_environments.vocabulary import N_ACTIONS, Surface, flight_state_label
+from uav4pe_environments import geometry, rviz_view
+from uav4pe_environments.vocabulary import (ACTION_NAMES, FLIGHT_STATE_NAMES, N_ACTIONS, N_FLIGHT_STATES, Surface,
+                                            flight_state_label)
 
 from uav4pe_navigation.mission import Decision, VisionObservation
 
@@ -29,6 +32,16 @@ CELL_COLOURS_RGB = {
     MapMsg.BOUNDARY: (0.15, 0.15, 0.15),    # near black
     MapMsg.DANGEROUS: (0.90, 0.10, 0.10),   # red
 }
+TARGET_RGB = (1.0, 0.85, 0.0)   # yellow
+UAV_RGB = (1.0, 0.5, 0.0)       # orange
+LEGEND = ((CELL_COLOURS_RGB[MapMsg.SAFE], "safe"), (CELL_COLOURS_RGB[MapMsg.DANGEROUS], "dangerous"),
+          (CELL_COLOURS_RGB[MapMsg.UNEXPLORED], "unexplored"), (CELL_COLOURS_RGB[MapMsg.EXPLORED], "explored"),
+          (CELL_COLOURS_RGB[MapMsg.BOUNDARY], "boundary"), (TARGET_RGB, "target (once found)"), (UAV_RGB, "UAV"))
+
+
+def cell_centre(grid, row, col):
+    """The map-frame (x, y) of a cell's centre: the world origin is the map's own start cell."""
+    return geometry.cell_to_world(row, col, cell_size_m=grid.cell_size_m, origin_cell=grid.start_cell)
 
 
 def map_message(grid, stamp):
@@ -39,7 +52,7 @@ def map_message(grid, stamp):
                  start_col=grid.start_cell[1])
     msg.header.stamp = stamp
     msg.header.frame_id = MAP_FRAME
-    x0, y0 = geometry.cell_to_world(0, 0)
+    x0, y0 = cell_centre(grid, 0, 0)
     msg.origin.position.x, msg.origin.position.y = x0, y0
     msg.origin.orientation.w = 1.0
     return msg
@@ -58,7 +71,7 @@ def _marker(ns, marker_id, marker_type, stamp):
 
 
 def mission_markers(grid, target_cell, target_found, position_enu_m, status_text, stamp):
-    """MarkerArray with the cells coloured by type, the target (once found), the UAV and a status text."""
+    """MarkerArray with the cells coloured by type, the target (once found), the UAV, the legend and the status."""
     size = grid.cell_size_m
     cells = _marker("cells", 0, Marker.CUBE_LIST, stamp)
     cells.scale.x = cells.scale.y = size * 0.95
@@ -66,44 +79,74 @@ def mission_markers(grid, target_cell, target_found, position_enu_m, status_text
     rows, cols = grid.cells.shape
     for row in range(rows):
         for col in range(cols):
-            x, y = geometry.cell_to_world(row, col)
+            x, y = cell_centre(grid, row, col)
             cells.points.append(Point(x=x, y=y, z=0.0))
             cells.colors.append(_colour(CELL_COLOURS_RGB.get(int(grid.cells[row, col]), (1.0, 0.0, 1.0))))
     markers = [cells]
 
     target = _marker("target", 0, Marker.CYLINDER, stamp)
     if target_cell is not None:
-        target.pose.position.x, target.pose.position.y = geometry.cell_to_world(*target_cell)
+        target.pose.position.x, target.pose.position.y = cell_centre(grid, *target_cell)
         target.pose.position.z = 0.05
         target.scale.x = target.scale.y = size * 0.8
         target.scale.z = 0.1
-        target.color = _colour((1.0, 0.85, 0.0)) if target_found else _colour((1.0, 0.85, 0.0), 0.35)
+        target.color = _colour(TARGET_RGB) if target_found else _colour(TARGET_RGB, 0.35)
     else:
         target.action = Marker.DELETE
     markers.append(target)
 
     uav = _marker("uav", 0, Marker.SPHERE, stamp)
     uav.pose.position.x, uav.pose.position.y, uav.pose.position.z = position_enu_m
-    uav.scale.x = uav.scale.y = uav.scale.z = 0.2
-    uav.color = _colour((1.0, 0.5, 0.0))
+    uav.scale.x = uav.scale.y = uav.scale.z = min(0.2, 0.8 * size)
+    uav.color = _colour(UAV_RGB)
     markers.append(uav)
 
+    # the status above the map's top row, the legend right of its last column (uav4pe_environments.rviz_view)
+    view = rviz_view.layout(grid)
     text = _marker("status", 0, Marker.TEXT_VIEW_FACING, stamp)
-    x_top, _ = geometry.cell_to_world(0, cols // 2)
-    _, y_mid = geometry.cell_to_world(0, cols // 2)
-    text.pose.position.x, text.pose.position.y, text.pose.position.z = x_top + 0.3, y_mid, 0.5
-    text.scale.z = 0.14
+    text.pose.position.x, text.pose.position.y = view.status_xy
+    text.pose.position.z = 0.5
+    text.scale.z = view.text_height_m
     text.color = _colour((1.0, 1.0, 1.0))
     text.text = status_text
     markers.append(text)
+    markers.extend(legend_markers(view, stamp))
     return MarkerArray(markers=markers)
 
 
-def status_text(flight_state, explored_fraction, battery_fraction, target_found):
-    """The one-line status shown in rviz, e.g. 'EXPLORING | explored 42.1 % | battery 87 % | target found'."""
-    return "%s | explored %.1f %% | battery %.0f %% | %s" % (
-        flight_state_label(flight_state), 100.0 * explored_fraction, 100.0 * battery_fraction,
-        "target found" if target_found else "target not found")
+def legend_markers(view, stamp):
+    """The legend: a colour swatch and its name per entry of LEGEND, down the screen from ``view.legend_xy``."""
+    markers = []
+    height = view.text_height_m
+    for index, (rgb, label) in enumerate(LEGEND):
+        (sx, sy), (lx, ly) = rviz_view.legend_entry_xy(view, index, label)
+        swatch = _marker("legend", 2 * index, Marker.CUBE, stamp)
+        swatch.pose.position.x, swatch.pose.position.y = sx, sy
+        swatch.scale.x = swatch.scale.y = height
+        swatch.scale.z = 0.02
+        swatch.color = _colour(rgb)
+        name = _marker("legend", 2 * index + 1, Marker.TEXT_VIEW_FACING, stamp)
+        name.pose.position.x, name.pose.position.y, name.pose.position.z = lx, ly, 0.5
+        name.scale.z = height
+        name.color = _colour((1.0, 1.0, 1.0))
+        name.text = label
+        markers += [swatch, name]
+    return markers
+
+
+def status_text(flight_state, explored_fraction, battery_fraction, target_found, action=None, belief=None):
+    """The status shown in rviz, two lines, e.g. 'EXPLORING | action Explore | belief Exploring 0.82' and
+    'explored 42.1 % | battery 87 % | target found': the flight state, the current action and the planner belief's
+    most likely state (each left out when not known yet), then the mission's progress."""
+    parts = [flight_state_label(flight_state)]
+    if action is not None and 0 <= int(action) < N_ACTIONS:
+        parts.append("action %s" % ACTION_NAMES[int(action)])
+    if belief is not None and len(belief) == N_FLIGHT_STATES and all(math.isfinite(b) for b in belief):
+        likely = max(range(N_FLIGHT_STATES), key=lambda i: belief[i])
+        parts.append("belief %s %.2f" % (FLIGHT_STATE_NAMES[likely], belief[likely]))
+    second = ["explored %.1f %%" % (100.0 * explored_fraction), "battery %.0f %%" % (100.0 * battery_fraction),
+              "target found" if target_found else "target not found"]
+    return " | ".join(parts) + "\n" + " | ".join(second)
 
 
 def pose_stamped(position_enu_m, yaw_rad, stamp):
@@ -184,10 +227,14 @@ def base_link_transform(position_enu_m, yaw_rad, stamp):
     return tf
 
 
-def mission_view(executor, grid, vehicle_state, stamp):
-    """The rviz MarkerArray of the mission now: the live map, the target, the UAV and the status text."""
+def mission_view(executor, grid, vehicle_state, stamp, decision=None):
+    """The rviz MarkerArray of the mission now: the live map, the target, the UAV, the legend and the status text
+    (with the current action and the belief of the last planner ``decision``, a mission-loop Decision)."""
     targets = grid.target_cells()
     found = executor.exploration.target_found
-    text = status_text(executor.flight_state, executor.exploration.fraction, vehicle_state.battery_fraction, found)
+    info = getattr(decision, "info", None)
+    belief = info.get("belief") if isinstance(info, dict) else getattr(info, "belief", None)
+    text = status_text(executor.flight_state, executor.exploration.fraction, vehicle_state.battery_fraction, found,
+                       None if decision is None else decision.action, belief)
     return mission_markers(live_grid(grid, executor), targets[0] if targets else None, found,
                            vehicle_state.position_enu_m, text, stamp)
