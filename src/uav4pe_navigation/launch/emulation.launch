@@ -53,6 +53,8 @@
 
   <node pkg="uav4pe_navigation" type="navigation" name="uav4pe_navigation" output="screen"
         required="$(arg end_with_mission)">
+    <param name="end_launch" value="$(arg end_with_mission)"/>
+    <param if="$(arg record)" name="wait_for_recorder" value="/uav4pe_bag"/>
     <param name="map" value="$(arg map)"/>
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -89,6 +91,9 @@
   <!-- rviz on the shipped view fitted to this map (grid at its start cell, zoom to its size, legend, camera) -->
   <node if="$(arg rviz)" pkg="uav4pe_environments" type="rviz_view" name="rviz" args="--map $(arg map)"/>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="uav4pe_bag"
-        args="-o $(arg out)/uav4pe -e '/uav4pe_(.*)|/mavlink/(.*)|/tf'"/>
+  <!-- the bag goes into out, or $ROS_HOME/runs when out is empty (the folder is made); the rviz view (markers,
+       path) and the annotated images are left out: ./uav4pe replay BAG draws the view again from the map and state -->
+  <node if="$(arg record)" pkg="uav4pe_navigation" type="record_mission" name="uav4pe_bag"
+        args="--out '$(arg out)' -e '/uav4pe_(.*)|/mavlink/(.*)|/tf|/tf_static'
+              -x '/uav4pe_vision/image(.*)|/uav4pe_navigation/(markers|path)'"/>
 </launch>

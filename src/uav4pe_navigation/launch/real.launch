@@ -55,6 +55,8 @@
 
   <node pkg="uav4pe_navigation" type="navigation" name="uav4pe_navigation" output="screen"
         required="$(arg end_with_mission)">
+    <param name="end_launch" value="$(arg end_with_mission)"/>
+    <param if="$(arg record)" name="wait_for_recorder" value="/uav4pe_bag"/>
     <param name="map" value="$(arg map)"/>
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -87,6 +89,9 @@
     <arg name="pose" value="/mavlink/pose"/>
   </include>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="uav4pe_bag"
-        args="-o $(arg out)/uav4pe -e '/uav4pe_(.*)|/mavlink/(.*)|/tf|$(arg mocap_topic)'"/>
+  <!-- the bag goes into out, or $ROS_HOME/runs when out is empty (the folder is made); the rviz view (markers,
+       path) and the annotated images are left out: ./uav4pe replay BAG draws the view again from the map and state -->
+  <node if="$(arg record)" pkg="uav4pe_navigation" type="record_mission" name="uav4pe_bag"
+        args="--out '$(arg out)' -e '/uav4pe_(.*)|/mavlink/(.*)|/tf|$(arg mocap_topic)|/tf_static'
+              -x '/uav4pe_vision/image(.*)|/uav4pe_navigation/(markers|path)'"/>
 </launch>

@@ -11,7 +11,7 @@
   <arg name="navigation" default="navigation" doc="navigation settings preset (navigation, navigation_as_run) or YAML file"/>
   <arg name="planning_period" default="10.0" doc="seconds of sim time between planner decisions"/>
   <arg name="rviz" default="false" doc="open rviz with the mission view"/>
-  <arg name="record" default="false" doc="record a rosbag of all uav4pe topics into out"/>
+  <arg name="record" default="false" doc="record a rosbag of the mission (uav4pe topics, tf) into out; replay it with ./uav4pe replay BAG"/>
   <arg name="out" default="" doc="folder of the run log, result and bag; empty = $ROS_HOME/runs"/>
   <arg name="run_name" default="" doc="file name stem of the run's files; empty = CONF_MAP_seedSEED"/>
   <arg name="battery_model" default="draining" doc="emulator battery: draining (600 s endurance) or constant"/>
@@ -31,6 +31,8 @@
 
   <node pkg="uav4pe_navigation" type="navigation" name="uav4pe_navigation" output="screen"
         required="$(arg end_with_mission)">
+    <param name="end_launch" value="$(arg end_with_mission)"/>
+    <param if="$(arg record)" name="wait_for_recorder" value="/uav4pe_bag"/>
     <param name="map" value="$(arg map)"/>
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -66,6 +68,11 @@
   <!-- rviz on the shipped view fitted to this map (grid at its start cell, zoom to its size, legend, camera) -->
   <node if="$(arg rviz)" pkg="uav4pe_environments" type="rviz_view" name="rviz" args="--map $(arg map)"/>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="uav4pe_bag"
-        args="-o $(arg out)/uav4pe -e '/uav4pe_(.*)|/uavasr/(.*)|/tf'"/>
+  <!-- the bag goes into out, or $ROS_HOME/runs when out is empty (the folder is made): the uav4pe topics and tf.
+       Not recorded: the rviz view (markers, path; ./uav4pe replay BAG draws it again from the map and state), the
+       annotated camera images and the emulator's own topics (its 50 Hz pose and odometry); recording those slowed
+       the lock-step mission threefold, without them by 6 % (vision off) and 17 % (vision on). -->
+  <node if="$(arg record)" pkg="uav4pe_navigation" type="record_mission" name="uav4pe_bag"
+        args="--out '$(arg out)' -e '/uav4pe_(.*)|/tf|/tf_static'
+              -x '/uav4pe_vision/image(.*)|/uav4pe_navigation/(markers|path)'"/>
 </launch>

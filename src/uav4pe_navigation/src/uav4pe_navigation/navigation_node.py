@@ -31,11 +31,17 @@ Parameters
   ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "" = the
   conf, map and seed and every non-default setting that changes the result, ``MissionSetup.run_name``).
   ~run_type (str, "simulation"): the result's type ("simulation", "emulation" or "real"; the CSV's type column).
-The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, or at the
-maximum run time, after writing the event log and the result. Bad parameters stop it at once, named.
+  ~end_launch (bool, false): at the mission's normal end, ask the roslaunch that started the node to shut down.
+  ~wait_for_recorder (str, ""): the rosbag recorder node (record:=true); the mission goes on past its first tick
+  once the recorder records (rosbag starts when the clock is past 0), so the bag holds the mission from 0.2 s.
+The node exits when the map is explored and the UAV landed, or at the maximum run time, after writing the event
+log and the result; with ~end_launch it first ends its launch the way Ctrl-C does, so a normal end prints no
+"REQUIRED process has died" banner (the node stays required: a navigation that dies still ends the launch, loudly).
+Bad parameters stop it at once, named.
 """
 import os
 import queue
+import signal
 import sys
 import time
 
@@ -57,6 +63,9 @@ from uav4pe_navigation.recorder import MissionRecorder
 from uav4pe_navigation.ros_vehicle import RosEmulatorVehicle
 
 EVERY_SECOND = Periodic(1.0)  # the path and the rviz view
+
+
+RECORDER_WAIT_S = 30.0   # wall seconds the mission waits for its rosbag recorder to subscribe
 
 
 class NavigationNode:
@@ -143,7 +152,32 @@ class NavigationNode:
             self.path.header.stamp = stamp
             self.pub_path.publish(self.path)
 
-    def run(self):
+    def wait_for_recorder(self, node_name, timeout_s=RECORDER_WAIT_S):
+        """Hold the mission (the lock-step emulator waits for our first answer) until the rosbag recorder
+        ``node_name`` subscribes to the mission state, so the bag holds the mission from its start."""
+        master = rospy.get_master()
+        topic = self.pub_state.resolved_name
+        connected_before = self.pub_state.get_num_connections()
+        deadline = time.monotonic() + timeout_s
+        registered = False
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            if not registered:
+                try:
+                    _code, _message, (_publishers, subscribers, _services) = master.getSystemState()
+                except Exception:  # the master is busy or restarting: ask again shortly
+                    subscribers = []
+                registered = any(name == topic and node_name in nodes for name, nodes in subscribers)
+            # registered with the master, and its connection to us made (it subscribes to every topic at once)
+            if registered and self.pub_state.get_num_connections() > connected_before:
+                return True
+            time.sleep(0.05)
+        rospy.logwarn("navigation: the recorder %s did not subscribe within %.0f s; starting anyway"
+                      % (node_name, timeout_s))
+        return False
+
+    def run(self, recorder=""):
+        """The mission, tick by tick; with ``recorder`` (a rosbag node) it first waits for the recorder after the
+        first tick: rosbag subscribes only once the clock is valid (past 0), which in lock-step is the first tick."""
         self.pub_map.publish(conv.map_message(conv.live_grid(self.grid, self.executor), rospy.Time.now()))
         wall0 = time.perf_counter()
         reason, last = None, None
@@ -155,6 +189,11 @@ class NavigationNode:
             if last is not None and status.header.stamp <= last.header.stamp:
                 self.vehicle.resend_last()  # the emulator repeats a state until it has our answer to it
                 continue
+            if recorder and last is not None:
+                waited = time.perf_counter()
+                self.wait_for_recorder(recorder)
+                recorder = ""
+                wall0 += time.perf_counter() - waited   # the mission's wall time leaves the wait out
             last = status
             reason = self.tick(status)
         if reason is None:
@@ -187,9 +226,31 @@ def main(argv=None):
         sys.stderr.write("navigation: %s\n" % err)
         return 1
     rospy.loginfo("navigation: %s, %s, up to %.0f s" % (setup.grid.name, setup.conf_name, setup.max_run_time_s))
-    result = node.run()
+    recorder = str(param("wait_for_recorder", ""))
+    result = node.run(recorder=rospy.resolve_name(recorder) if recorder else "")
+    if result is not None and param("end_launch", False):
+        end_launch()
     rospy.signal_shutdown("mission over")
     return 0 if result is not None else 1
+
+
+def end_launch(timeout_s=10.0):
+    """Ask the roslaunch that started this node to shut down (SIGINT, as Ctrl-C does) and wait until it stops this
+    node: a mission that ended normally then ends its launch without roslaunch's "REQUIRED process has died"
+    banner, which stays for a navigation that dies. Only a parent that is roslaunch itself is signalled."""
+    parent = os.getppid()
+    try:
+        with open("/proc/%d/cmdline" % parent, "rb") as handle:
+            command = handle.read().split(b"\0")
+    except OSError:
+        return False
+    if not any(os.path.basename(part.decode(errors="replace")) == "roslaunch" for part in command[:2]):
+        return False
+    os.kill(parent, signal.SIGINT)
+    deadline = time.monotonic() + timeout_s
+    while not rospy.is_shutdown() and time.monotonic() < deadline:
+        time.sleep(0.05)   # roslaunch's SIGINT to this node shuts rospy down
+    return True
 
 
 if __name__ == "__main__":
