@@ -2,6 +2,8 @@
 process spawner that never leaves a process behind.
 
 Each test session starts its own master (never the fixed 11311), so two test runs can share the machine.
+Hypothesis tests that do not set their own example count follow the profile named by HYPOTHESIS_PROFILE:
+'quick' (the default, for the test command) or 'deep' (HYPOTHESIS_PROFILE=deep ./test.sh ...).
 """
 import os
 import signal
@@ -10,6 +12,13 @@ import subprocess
 import time
 
 import pytest
+from hypothesis import settings
+
+from uav4pe_environments.processes import stop_group
+
+settings.register_profile("quick", max_examples=60, deadline=None)
+settings.register_profile("deep", max_examples=2000, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "quick"))
 
 
 def free_port():
@@ -67,12 +76,7 @@ def ros_master(tmp_path_factory):
         try:
             yield uri
         finally:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+            stop_group(proc, signal.SIGINT)
             log.close()
             for key, value in saved.items():
                 if value is None:
@@ -107,10 +111,6 @@ def spawn(ros_master):
     yield _spawn
     for proc in procs:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
+            os.killpg(proc.pid, signal.SIGINT)   # all at once, so that they shut down side by side
     for proc in procs:
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        stop_group(proc, signal.SIGINT)
