@@ -71,7 +71,7 @@
   <!-- the bag goes into out, or $ROS_HOME/runs when out is empty (the folder is made): the uav4pe topics and tf.
        Not recorded: the rviz view (markers, path; ./uav4pe replay BAG draws it again from the map and state), the
        annotated camera images and the emulator's own topics (its 50 Hz pose and odometry); recording those slowed
-       the lock-step mission threefold, without them by 6 % (vision off) and 17 % (vision on). -->
+       the lock-step mission threefold, without them by 6 to 19 % (vision off) and 14 to 17 % (vision on). -->
   <node if="$(arg record)" pkg="uav4pe_navigation" type="record_mission" name="uav4pe_bag"
         args="--out '$(arg out)' -e '/uav4pe_(.*)|/tf|/tf_static'
               -x '/uav4pe_vision/image(.*)|/uav4pe_navigation/(markers|path)'"/>

@@ -198,6 +198,15 @@ class EmulatorNode:
         status.velocity.x, status.velocity.y, status.velocity.z = s["vx"], s["vy"], s["vz"]
         self.pub_status.publish(status)
 
+    def clock_repeater(self, time_s):
+        """While a tick waits for its answer, /clock is sent again at the same time (a no-op for the nodes that
+        have it): a node that subscribed after it was sent (rosbag record, which starts only once the clock is
+        valid, while the navigation holds the mission for it) gets the time it waits for."""
+        if self.pub_clock is None:
+            return None
+        clock = Clock(clock=rospy.Time.from_sec(time_s))
+        return lambda: self.pub_clock.publish(clock)
+
     def wait_for_ack(self, tick_time_s, timeout_s, republish):
         """Wait (wall clock) for the navigation's command of this tick; True if it came."""
         deadline = time.monotonic() + timeout_s
@@ -210,7 +219,7 @@ class EmulatorNode:
                 stamp = self.acks.get(timeout=min(0.05, deadline - now))
             except queue.Empty:
                 if republish is not None and time.monotonic() >= next_republish:
-                    republish()  # late subscribers (at start-up) get the first state again
+                    republish()  # late subscribers get the state (at start-up) or the clock again
                     next_republish = time.monotonic() + 0.25
                 continue
             if reached(stamp, tick_time_s):  # (an answer to this tick or a later one)
@@ -239,7 +248,8 @@ class EmulatorNode:
             s = self.snapshot()
             s["time_s"] = round(tick * dt, 6)  # stamps from the tick count: no drift from summing dt
             boundary = self.publish(s, tick)
-            if self.lockstep and boundary and not self.wait_for_ack(s["time_s"], self.lockstep_timeout_s, None) \
+            if self.lockstep and boundary and not self.wait_for_ack(s["time_s"], self.lockstep_timeout_s,
+                                                                    self.clock_repeater(s["time_s"])) \
                     and not rospy.is_shutdown():
                 missed += 1
                 rospy.logwarn_throttle(10.0, "emulator: navigation did not answer tick %.2f s (%d missed)"

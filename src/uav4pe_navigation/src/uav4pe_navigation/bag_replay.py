@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import os
 import pathlib
-import signal
 import socket
 import subprocess
 import sys
@@ -37,6 +36,7 @@ from typing import Dict, Optional, Sequence
 import numpy as np
 
 from uav4pe_environments.maps import GridMap
+from uav4pe_environments.processes import stop_group
 
 MAP_TOPIC = "/uav4pe_navigation/map"
 STATE_TOPIC = "/uav4pe_navigation/state"
@@ -106,15 +106,9 @@ def ensure_master(env: Dict[str, str]):
     raise ReplayError("could not start a ROS master on port %d" % port)
 
 
-def stop(proc: Optional[subprocess.Popen], timeout_s: float = 10.0) -> None:
-    if proc is None or proc.poll() is not None:
-        return
-    os.killpg(proc.pid, signal.SIGINT)
-    try:
-        proc.wait(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+def stop(proc: Optional[subprocess.Popen]) -> None:
+    if proc is not None:
+        stop_group(proc)
 
 
 # ------------------------------------------------------------------------------------------------ view

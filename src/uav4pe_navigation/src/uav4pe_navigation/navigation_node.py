@@ -155,20 +155,10 @@ class NavigationNode:
     def wait_for_recorder(self, node_name, timeout_s=RECORDER_WAIT_S):
         """Hold the mission (the lock-step emulator waits for our first answer) until the rosbag recorder
         ``node_name`` subscribes to the mission state, so the bag holds the mission from its start."""
-        master = rospy.get_master()
-        topic = self.pub_state.resolved_name
-        connected_before = self.pub_state.get_num_connections()
         deadline = time.monotonic() + timeout_s
-        registered = False
         while not rospy.is_shutdown() and time.monotonic() < deadline:
-            if not registered:
-                try:
-                    _code, _message, (_publishers, subscribers, _services) = master.getSystemState()
-                except Exception:  # the master is busy or restarting: ask again shortly
-                    subscribers = []
-                registered = any(name == topic and node_name in nodes for name, nodes in subscribers)
-            # registered with the master, and its connection to us made (it subscribes to every topic at once)
-            if registered and self.pub_state.get_num_connections() > connected_before:
+            # connected to us (rosbag subscribes to every recorded topic at once, when the clock is past 0)
+            if self.pub_state.impl.has_connection(node_name):
                 return True
             time.sleep(0.05)
         rospy.logwarn("navigation: the recorder %s did not subscribe within %.0f s; starting anyway"

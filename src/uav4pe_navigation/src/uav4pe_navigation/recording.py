@@ -15,6 +15,7 @@ import sys
 from typing import List, Optional, Sequence
 
 BAG_PREFIX = "uav4pe"
+RECORDER_NICENESS = 10
 
 
 def runs_dir(out: str = "") -> pathlib.Path:
@@ -39,6 +40,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print("record_mission: cannot make %s: %s" % (folder, err.strerror), file=sys.stderr)
         return 2
     command = record_command(args.out, rest)
+    # the recorder only buffers and writes; at a lower priority it never takes the CPU from the lock-step mission
+    # (a 720 s conf7.1 mission, vision off, on a two-core machine at load 6 to 8: +23 % wall time before, +19 %)
+    os.nice(RECORDER_NICENESS)
     os.execvp(command[0], command)
     return 0  # not reached
 
