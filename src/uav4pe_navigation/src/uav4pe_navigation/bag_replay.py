@@ -124,6 +124,7 @@ class ViewRepublisher:
         from uav4pe_msgs.msg import Map as MapMsg
         from visualization_msgs.msg import MarkerArray
         self.grid = grid
+        self.targets = grid.target_cells()   # from the first map: the live map marks the target cell explored
         self.lock = threading.Lock()
         self.state = self.action = None
         self.position = (0.0, 0.0, 0.0)
@@ -167,7 +168,7 @@ class ViewRepublisher:
         text = conv.status_text(state.flight_state, state.explored_fraction, state.battery_fraction,
                                 state.target_found, None if action is None else action.action,
                                 None if action is None else list(action.belief))
-        targets = grid.target_cells()
+        targets = self.targets
         self.pub_markers.publish(conv.mission_markers(grid, targets[0] if targets else None, state.target_found,
                                                       position, text, stamp))
         self.path.header.frame_id, self.path.header.stamp = conv.MAP_FRAME, stamp
