@@ -1,5 +1,5 @@
 """Workspace-wide pytest fixtures: a private ROS master on a free port, a rospy node in the test process, and a
-process spawner that never leaves a process behind.
+process spawner that never leaves a process behind; and the Hypothesis profiles.
 
 Each test session starts its own master (never the fixed 11311), so two test runs can share the machine.
 """
@@ -10,6 +10,13 @@ import subprocess
 import time
 
 import pytest
+from hypothesis import settings
+
+# Hypothesis example counts: "quick" by default, HYPOTHESIS_PROFILE=deep for a longer search (tests that set
+# max_examples themselves keep their own count).
+settings.register_profile("quick", max_examples=25, deadline=None)
+settings.register_profile("deep", max_examples=500, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "quick"))
 
 
 def free_port():

@@ -102,7 +102,7 @@ def _yaml_with(tmp_path, old, new, name="bad.yaml"):
     ("  landed: -10.0", "  landed: .inf", "key 'rewards.landed': value inf is not finite"),
     ("  landed: -10.0\n", "", "key 'rewards.landed': missing required key"),
     ("  hovering: -10.0", "  hovering: -10.0\n  crashing: 3", "key 'rewards.crashing': unknown key"),
-    ("policy: pomcp", "policy: greedy", "key 'policy': value 'greedy' is not one of pomcp, always_explore"),
+    ("policy: pomcp", "policy: greedy", "key 'policy': unknown policy 'greedy' (known: always_explore, pomcp, qmdp)"),
     ("  tree_queries: 1000", "  tree_queries: true", "key 'solver.tree_queries': value True is not an integer"),
     ("  exploration_constant: 1.0", "  exploration_constant: -1", "key 'solver.exploration_constant'"),
     ("  belief: particle", "  belief: kalman", "key 'solver.belief'"),

@@ -21,7 +21,8 @@ Guarantees:
   after its worker died) writes identical bytes to the same file.
 * **Flat memory**: runs are generated lazily and submitted through a bounded window; only counters are kept.
 
-Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``ros-sim`` (the ROS
+Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``sim-vision`` (the same with
+the emulated camera and the vision detector in the loop), ``ros-sim`` (the ROS
 nodes with the uavasr-style emulator, ``uav4pe_experiments.sim_runner``) and ``emulation`` (the ROS nodes with the
 PX4-behaving emulator over MAVLink, ``uav4pe_experiments.emulation_runner``).
 """
@@ -84,19 +85,26 @@ class ModeSpec:
             raise CampaignError(f'mode {self.name}: cannot load its runner {self.runner}: {exc}')
 
 
-def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
+def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path, vision: bool = False) -> Tuple[Dict[str, Any], Path]:
     """Headless lock-step mission simulation (uav4pe_experiments.simulator) with the configuration's policy."""
     from uav4pe_mission_planner.policy import make_policy
 
     from uav4pe_experiments import simulator
     result = simulator.run_mission(conf=spec.conf, map_name=grid_map, seed=spec.seed, out_dir=workdir,
                                    max_run_time_s=spec.max_run_time_s, policy=make_policy(config, spec.seed),
-                                   run_name='run')
+                                   run_name='run', vision=vision)
     return result.to_record(), workdir / str(result.eventLog)
+
+
+def _run_sim_vision(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
+    """The headless simulation with the emulated camera and the vision detector in the loop (the camera finds
+    the target; ``uav4pe-sim --vision``)."""
+    return _run_sim(spec, config, grid_map, workdir, vision=True)
 
 
 MODES: Dict[str, ModeSpec] = {
     'sim': ModeSpec('sim', 'simulation', 'uav4pe_experiments.campaign:_run_sim'),
+    'sim-vision': ModeSpec('sim-vision', 'simulation', 'uav4pe_experiments.campaign:_run_sim_vision'),
     'ros-sim': ModeSpec('ros-sim', 'simulation', 'uav4pe_experiments.sim_runner:run_ros_simulation'),
     'emulation': ModeSpec('emulation', 'emulation', 'uav4pe_experiments.emulation_runner:run_emulation'),
 }

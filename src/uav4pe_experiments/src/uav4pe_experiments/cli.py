@@ -243,7 +243,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "or 'all' (every shipped configuration)")
     p.add_argument('--maps', nargs='+', default=['all'], help="map names or 'all' (default: the four maps)")
     p.add_argument('--runs', type=int, default=12, help='repetitions per configuration and map (default 12)')
-    p.add_argument('--mode', default='sim', help='sim (headless simulator, default), ros-sim or emulation')
+    p.add_argument('--mode', default='sim', help='sim (headless simulator, default), sim-vision (headless, camera '
+                   'and vision detector in the loop), ros-sim or emulation')
     p.add_argument('--max-run-time', type=float, metavar='S',
                    help="seconds of mission time per run (default: each configuration's longest max_run_time_s)")
     p.add_argument('--seed', type=int, default=0, help='base seed; run seeds derive from (seed, conf, map, run)')

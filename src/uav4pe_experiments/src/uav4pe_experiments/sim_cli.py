@@ -1,7 +1,8 @@
 """uav4pe-sim: run one headless mission (planner + navigation + emulated UAV) and write its log and result.
 
     uav4pe-sim [--conf conf7.1] [--map map-16A] [--seed 0] [--out sim_runs] [--max-run-time S]
-               [--navigation navigation|navigation_as_run|FILE.yaml] [--decision-period 10]
+               [--navigation navigation|navigation_as_run|FILE.yaml] [--decision-period 10] [--vision]
+               [--log-tree DEPTH]
 
 Writes ``<out>/<conf>_<map>_seed<seed>.events.jsonl`` (one JSON event per line) and ``...result.json`` (the schema
 in uav4pe_navigation.metrics) and prints a short summary. Bad input: one line on stderr, exit status 2, no files.
@@ -60,13 +61,20 @@ def build_parser() -> argparse.ArgumentParser:
                         help="simulated seconds between planner decisions (10)")
     parser.add_argument("--vision", action="store_true",
                         help="run the emulated camera and the vision detector in the loop; the camera finds the target")
+    parser.add_argument("--log-tree", type=_non_negative_int, default=None, metavar="DEPTH",
+                        help="write each decision's POMCP search tree to the event log, DEPTH action levels deep "
+                             "(default: the configuration's solver.tree_log_depth, 0 = none)")
     return parser
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        result = run_mission(conf=args.conf, map_name=args.map, seed=args.seed, out_dir=args.out,
+        from uav4pe_mission_planner.config import load_config
+        conf = load_config(args.conf)  # the run is named after the configuration's name, not its file's path
+        if args.log_tree is not None:
+            conf = conf.with_tree_log(args.log_tree)
+        result = run_mission(conf=conf, map_name=args.map, seed=args.seed, out_dir=args.out,
                              max_run_time_s=args.max_run_time, navigation=args.navigation,
                              decision_period_s=args.decision_period, vision=args.vision)
     except (SimulationError, MapError, NavigationConfigError, ValueError, OSError) as err:

@@ -2,7 +2,8 @@
 
 Cadence (defaults): a planner decision every 10 s of simulated time, the navigation loop at 5 Hz, the dynamics
 at 50 Hz (10 ticks per navigation tick, advanced in one tight loop). At each decision the planner first observes
-the navigation's flight state (0..4) that followed its previous action, then acts; the action goes to the
+the navigation's report that followed its previous action (flight state, battery, explored fraction, surface, target
+found, time: ``policy.observe_report`` when the policy has it, else the flight state 0..4 to ``observe``), then acts; the action goes to the
 navigation at once. The planner decides at most ``n_steps`` times (its configuration's limit; the last action
 then stands). The run ends at the maximum run time (default: the last of the configuration's
 ``max_run_time_s``, 720 s for the main configurations) or when the map is fully explored and the UAV has
@@ -22,6 +23,7 @@ from uav4pe_navigation.config import NavigationConfig, load_navigation_config
 from uav4pe_navigation.executor import ActionExecutor
 from uav4pe_environments.geometry import cell_to_world
 from uav4pe_environments.vehicle import EmulatedVehicle
+from uav4pe_environments.vocabulary import Surface
 
 from uav4pe_navigation.metrics import MissionResult
 from uav4pe_navigation.recorder import MissionRecorder
@@ -43,25 +45,26 @@ def default_max_run_time(config: Any) -> float:
     return float(value)
 
 
-def load_planner(conf: str, seed: int):
-    """(config, policy) from the mission planner package."""
+def load_planner(conf: Any, seed: int):
+    """(config, policy) from the mission planner package; `conf` is a configuration name or file, or an already
+    loaded ``MissionConfig``."""
     try:
         from uav4pe_mission_planner.config import load_config
         from uav4pe_mission_planner.policy import make_policy
     except ImportError as err:
         raise SimulationError("the mission planner (uav4pe_mission_planner) is not available: %s" % err) from None
-    config = load_config(conf)
+    config = load_config(conf) if isinstance(conf, (str, os.PathLike)) else conf
     return config, make_policy(config, seed)
 
 
-def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A", seed: int = 0,
+def run_mission(conf: Any = "conf7.1", map_name: Union[str, GridMap] = "map-16A", seed: int = 0,
                 out_dir: Optional[Union[str, os.PathLike]] = None, max_run_time_s: Optional[float] = None,
                 navigation: Union[str, NavigationConfig] = "navigation", policy: Any = None,
                 decision_period_s: float = 10.0, run_name: Optional[str] = None, vision: Any = False) -> MissionResult:
     """Run one mission; with ``out_dir`` write ``<run>.events.jsonl`` and ``<run>.result.json`` there.
 
-    ``policy`` (an object with reset/act/observe) replaces the planner built from ``conf``; then
-    ``max_run_time_s`` is required.
+    ``conf`` is a configuration name or file, or a loaded ``MissionConfig``. ``policy`` (an object with
+    reset/act/observe) replaces the planner built from ``conf``; then ``max_run_time_s`` is required.
 
     ``vision`` runs the emulated camera and the detector in the loop (True: a
     ``uav4pe_vision.in_the_loop.VisionInTheLoop`` at its default camera rate, seeded with ``seed``; or such an object):
@@ -101,7 +104,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     ticks_per_decision = max(1, int(round(decision_period_s / nav_dt)))
     n_ticks = int(math.ceil(max_run_time_s / nav_dt - 1e-9))
 
-    recorder = MissionRecorder(conf, grid_map.name, seed, max_run_time_s, nav_config.strategy,
+    recorder = MissionRecorder(conf if isinstance(conf, str) else conf.name, grid_map.name, seed, max_run_time_s, nav_config.strategy,
                                nav_config.battery.model, nav_name, decision_period_s)
     x0, y0 = cell_to_world(*grid_map.start_cell, cell_size_m=grid_map.cell_size_m, origin_cell=grid_map.start_cell)
     vehicle = EmulatedVehicle(nav_config.dynamics, nav_config.battery, position_enu_m=(x0, y0, 0.0))
@@ -129,7 +132,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         if tick % ticks_per_decision == 0 and (max_decisions is None or len(sequence) < max_decisions):
             t0 = perf()
             if last_action is not None:
-                policy.observe(last_action, executor.flight_state)
+                _observe(policy, last_action, executor, *reported)
             action, info = policy.act()
             t_planner += perf() - t0
             action = int(action)
@@ -140,6 +143,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
             t_vision += _feed_vision(vision, executor, now, dynamics)
         t0 = perf()
         executor.update(now, state)
+        reported = (state, now)  # what the navigation reports after this tick (the ROS node's MissionState)
         t1 = perf()
         vehicle.advance(steps_per_tick)
         t_dyn += perf() - t1
@@ -155,6 +159,22 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     if out_dir is not None:
         recorder.write(result, out_dir, run_name)
     return result
+
+
+def _observe(policy: Any, action: int, executor: ActionExecutor, vehicle_state, time_s: float) -> None:
+    """What followed the policy's last action: everything the navigation reports (the planner's
+    ``NavigationReport``, as the ROS navigation node publishes it after the previous tick) for a policy that takes
+    it (``observe_report``), else the flight state (``observe``)."""
+    observe_report = getattr(policy, "observe_report", None)
+    if observe_report is None:
+        policy.observe(action, executor.flight_state)
+        return
+    from uav4pe_mission_planner.formulation import NavigationReport
+    exploration = executor.exploration
+    observe_report(action, NavigationReport(
+        flight_state=executor.flight_state, battery_fraction=vehicle_state.battery_fraction,
+        explored_fraction=exploration.fraction, target_found=exploration.target_found, mission_time_s=time_s,
+        surface_type=int(Surface.UNKNOWN) if executor.surface_type is None else executor.surface_type))
 
 
 def _feed_vision(vision: Any, executor: ActionExecutor, now: float, dynamics) -> float:

@@ -1,4 +1,4 @@
-"""The compiled POMCP hot loop (numba, cached on disk) over flat, preallocated arrays.
+"""The compiled POMCP hot loop for tabular models (numba, cached on disk) over flat, preallocated arrays.
 
 The tree of one decision lives in arrays sized by the query budget (one new observation node per query, so at
 most ``tree_queries + 1`` nodes):
@@ -7,51 +7,58 @@ most ``tree_queries + 1`` nodes):
 * ``act_n[h*A + a]``       visits of action node (h, a), ``act_v[h*A + a]`` its mean discounted return
 * ``child[(h*A + a)*O + o]`` the observation node reached by (h, a, o), or -1
 
-Random numbers come from xoshiro256+ whose four-word state is seeded from the planner's NumPy Generator, so the
-same seed gives the same tree. Semantics follow BasicPOMCP.jl (see pomcp.py for the list).
+Random numbers come from xoshiro256+ (`numba_random`) whose four-word state is seeded from the planner's NumPy
+Generator, so the same seed gives the same tree. Semantics follow BasicPOMCP.jl (see pomcp.py for the list). The
+UCB1 selection and the backup are shared with the generative kernel (`_generative_kernel`).
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-_U11 = np.uint64(11)
-_U17 = np.uint64(17)
-_U45 = np.uint64(45)
-_U19 = np.uint64(19)
-_TWO_M53 = 1.0 / 9007199254740992.0
+from .numba_random import categorical, uniform
 
 
 @njit(cache=True, inline="always")
-def _rand(st):
-    """xoshiro256+ next double in [0, 1); `st` is a uint64[4] state, updated in place."""
-    s0 = st[0]
-    s1 = st[1]
-    s2 = st[2]
-    s3 = st[3]
-    result = s0 + s3
-    t = s1 << _U17
-    s2 ^= s0
-    s3 ^= s1
-    s1 ^= s2
-    s0 ^= s3
-    s2 ^= t
-    s3 = (s3 << _U45) | (s3 >> _U19)
-    st[0] = s0
-    st[1] = s1
-    st[2] = s2
-    st[3] = s3
-    return np.float64(result >> _U11) * _TWO_M53
+def ucb_action(h, n_actions, node_n, act_n, act_v, c, rng_state):
+    """UCB1 over the action children of node h, BasicPOMCP's rule: an unvisited child scores its value while
+    log(N) <= 0, else +inf; ties are broken uniformly at random (reservoir sampling)."""
+    ltn = np.log(np.float64(node_n[h]))
+    base = h * n_actions
+    best_a = 0
+    best_crit = -np.inf
+    n_ties = 0
+    for a in range(n_actions):
+        n = act_n[base + a]
+        v = act_v[base + a]
+        if n == 0:
+            if ltn <= 0.0:
+                crit = v
+            else:
+                crit = np.inf
+        else:
+            crit = v + c * np.sqrt(ltn / n)
+        if crit > best_crit:
+            best_crit = crit
+            best_a = a
+            n_ties = 1
+        elif crit == best_crit:
+            n_ties += 1
+            if uniform(rng_state) * n_ties < 1.0:
+                best_a = a
+    return best_a
 
 
 @njit(cache=True, inline="always")
-def _sample(cum, u):
-    """Index of the categorical row whose cumulative sums are `cum` (1-D view) for the uniform draw u."""
-    last = cum.shape[0] - 1
-    i = 0
-    while i < last and u >= cum[i]:
-        i += 1
-    return i
+def backup(depth, leaf_value, discount, node_n, act_n, act_v, path_h, path_an, path_r):
+    """Incremental-mean backup of the discounted return along the query's path."""
+    ret = leaf_value
+    for d in range(depth - 1, -1, -1):
+        ret = path_r[d] + discount * ret
+        node_n[path_h[d]] += 1
+        an = path_an[d]
+        act_n[an] += 1
+        act_v[an] += (ret - act_v[an]) / act_n[an]
 
 
 @njit(cache=True)
@@ -69,7 +76,7 @@ def run_queries(n_queries, belief_cum, t_cum, z_cum, reward, terminal, rollout_c
     for _q in range(n_queries):
         if n_nodes >= capacity:
             break
-        s = _sample(belief_cum, _rand(rng_state))
+        s = categorical(belief_cum, uniform(rng_state))
         counters[1] += 1
         ran += 1
         if terminal[s]:
@@ -83,35 +90,10 @@ def run_queries(n_queries, belief_cum, t_cum, z_cum, reward, terminal, rollout_c
             if steps == 0 or terminal[s]:
                 leaf_value = 0.0
                 break
-            # UCB1 over the action children of h, BasicPOMCP's rule: an unvisited child scores its value while
-            # log(N) <= 0, else +inf; ties are broken uniformly at random (reservoir sampling).
-            ltn = np.log(np.float64(node_n[h]))
-            base = h * n_actions
-            best_a = 0
-            best_crit = -np.inf
-            n_ties = 0
-            for a in range(n_actions):
-                n = act_n[base + a]
-                v = act_v[base + a]
-                if n == 0:
-                    if ltn <= 0.0:
-                        crit = v
-                    else:
-                        crit = np.inf
-                else:
-                    crit = v + c * np.sqrt(ltn / n)
-                if crit > best_crit:
-                    best_crit = crit
-                    best_a = a
-                    n_ties = 1
-                elif crit == best_crit:
-                    n_ties += 1
-                    if _rand(rng_state) * n_ties < 1.0:
-                        best_a = a
-            a = best_a
-            an = base + a
-            sp = _sample(t_cum[s, a], _rand(rng_state))
-            o = _sample(z_cum[a, sp], _rand(rng_state))
+            a = ucb_action(h, n_actions, node_n, act_n, act_v, c, rng_state)
+            an = h * n_actions + a
+            sp = categorical(t_cum[s, a], uniform(rng_state))
+            o = categorical(z_cum[a, sp], uniform(rng_state))
             path_h[depth] = h
             path_an[depth] = an
             path_r[depth] = reward[s, a]
@@ -135,22 +117,16 @@ def run_queries(n_queries, belief_cum, t_cum, z_cum, reward, terminal, rollout_c
                 for _k in range(steps - 1):
                     if terminal[rs]:
                         break
-                    ra = _sample(rollout_cum[rs], _rand(rng_state))
+                    ra = categorical(rollout_cum[rs], uniform(rng_state))
                     value += disc * reward[rs, ra]
                     disc *= discount
-                    rs = _sample(t_cum[rs, ra], _rand(rng_state))
+                    rs = categorical(t_cum[rs, ra], uniform(rng_state))
                 leaf_value = value
                 break
             h = hao
             s = sp
             steps -= 1
-        ret = leaf_value
-        for d in range(depth - 1, -1, -1):
-            ret = path_r[d] + discount * ret
-            node_n[path_h[d]] += 1
-            an = path_an[d]
-            act_n[an] += 1
-            act_v[an] += (ret - act_v[an]) / act_n[an]
+        backup(depth, leaf_value, discount, node_n, act_n, act_v, path_h, path_an, path_r)
     counters[0] = n_nodes
     return ran
 

@@ -1,10 +1,14 @@
 """Planner speed benchmark (not a test): simulations per second and milliseconds per decision.
 
-    python -m uav4pe_mission_planner.bench [--config conf7.1] [--queries 1000] [--depth 20] [--json FILE]
+    python -m uav4pe_mission_planner.bench [--config conf7.1] [--generative-config uav4pe-energy] [--queries 1000]
+                                           [--depth 20] [--json FILE]
 
 Runs, in one process and on the same UAV4PE model and budget (fresh tree per decision, root belief b0 = Landed):
 the compiled POMCP (numba), the generic pure-Python POMCP, and pomdp-py 1.3.5.1's POMCP, and prints them side by
-side with the ratio. It also reports the numba compile time (cold cache, in a subprocess) and the cost of the
+side with the ratio. Beside them, at the same budget, the compiled generative POMCP (the kernel that calls a
+formulation's numba-jitted step function) on the generative formulation of ``--generative-config`` (the energy
+formulation: 13,420 states, 6,710 observations), with random rollouts and with the formulation's own rollout
+policy, from its b0. It also reports the numba compile time (cold cache, in a subprocess) and the cost of the
 first call in a fresh process with the cache warm, and checks that the tree's memory does not grow across
 decisions. pomdp-py is optional: without it the script says how to install it and reports the rest.
 """
@@ -65,7 +69,29 @@ def _summary(times, queries):
             "ms_per_decision_mean": 1e3 * sum(times) / decisions}
 
 
-def run(config_name, queries, depth, compiled_decisions, python_decisions, pomdp_py_decisions, seed, cold):
+def _time_generative(config_name, queries, depth, decisions, seed):
+    """The compiled generative kernel on a generative formulation, random and formulation rollouts."""
+    config = load_config(config_name)
+    model = config.model()
+    out = {"config": config.name, "states": model.n_states, "observations": model.n_observations,
+           "exploration_constant": config.solver.exploration_constant}
+    belief = CategoricalBelief(model.initial_belief())
+    rollouts = {"random": None}
+    if config.formulation.rollout_policy() is not None:
+        rollouts["formulation"] = config.formulation.rollout_policy()
+    for label, rollout in rollouts.items():
+        settings = POMCPSettings(tree_queries=queries, exploration_constant=config.solver.exploration_constant,
+                                 max_depth=depth, rollout_policy=rollout)
+        planner = POMCPPlanner(model, settings, rng=np.random.default_rng(seed), backend="compiled")
+        planner.plan(belief)  # load the kernel before timing
+        before = [(id(a), a.nbytes) for a in planner.tree_arrays]
+        out[label] = _time_planner(planner, belief, decisions)
+        out[label]["tree_memory_constant"] = before == [(id(a), a.nbytes) for a in planner.tree_arrays]
+    return out
+
+
+def run(config_name, queries, depth, compiled_decisions, python_decisions, pomdp_py_decisions, seed, cold,
+        generative_config="uav4pe-energy"):
     config = load_config(config_name)
     model = config.model()
     settings = POMCPSettings(tree_queries=queries, exploration_constant=config.solver.exploration_constant,
@@ -92,6 +118,9 @@ def run(config_name, queries, depth, compiled_decisions, python_decisions, pomdp
 
     generic = POMCPPlanner(model, settings, rng=np.random.default_rng(seed), backend="python")
     results["python"] = _time_planner(generic, belief, python_decisions)
+
+    if generative_config:
+        results["generative"] = _time_generative(generative_config, queries, depth, compiled_decisions, seed)
 
     try:
         from . import pomdp_py_bridge
@@ -132,6 +161,16 @@ def report(results) -> str:
             lines.append("ratio %s / pomdp-py: %.1fx sims/s, %.1fx ms/decision"
                          % (label, r["sims_per_s"] / py["sims_per_s"],
                             py["ms_per_decision_median"] / r["ms_per_decision_median"]))
+    g = results.get("generative")
+    if g:
+        lines.append("compiled generative POMCP (numba step) on %s: %d states, %d observations, same budget, c %g, "
+                     "root belief b0" % (g["config"], g["states"], g["observations"], g["exploration_constant"]))
+        for label in ("random", "formulation"):
+            if label in g:
+                r = g[label]
+                lines.append("%-30s %10.0f %11s %16.3f %10d" % ("  %s rollouts" % label, r["sims_per_s"],
+                                                                  "(%.0f)" % r["sims_per_s_mean"],
+                                                                  r["ms_per_decision_median"], r["decisions"]))
     c = results["compiled"]
     lines.append("compiled tree: %d bytes preallocated, unchanged across %d decisions: %s"
                  % (c["tree_bytes"], c["decisions"], c["tree_memory_constant"]))
@@ -145,6 +184,9 @@ def report(results) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m uav4pe_mission_planner.bench", description=__doc__.split("\n")[0])
     parser.add_argument("--config", default="conf7.1", help="configuration name or file (default conf7.1)")
+    parser.add_argument("--generative-config", default="uav4pe-energy",
+                        help="a compiled generative formulation's configuration for the generative kernel's figures "
+                             "(default uav4pe-energy; '' to skip)")
     parser.add_argument("--queries", type=int, default=1000, help="tree queries per decision (default 1000)")
     parser.add_argument("--depth", type=int, default=20, help="max depth, tree + rollout (default 20)")
     parser.add_argument("--decisions", type=int, default=500, help="compiled-path decisions (default 500)")
@@ -159,7 +201,8 @@ def main(argv=None) -> int:
             parser.error("--%s must be >= 1" % name.replace("_", "-"))
     try:
         results = run(args.config, args.queries, args.depth, args.decisions, args.python_decisions,
-                      args.pomdp_py_decisions, args.seed, cold=not args.no_cold_compile)
+                      args.pomdp_py_decisions, args.seed, cold=not args.no_cold_compile,
+                      generative_config=args.generative_config)
     except ConfigError as error:
         print("error: %s" % error, file=sys.stderr)
         return 1

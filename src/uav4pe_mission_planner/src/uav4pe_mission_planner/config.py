@@ -10,8 +10,13 @@
   solver settings: those come from the shipped YAML file of the same name when there is one (the paper's Tables
   A1/A2), else from the defaults below.
 
-Every problem (unknown key or section, wrong type, value out of range, missing key) raises `ConfigError` whose
-one-line message names the file, the line and the key. Command line::
+A YAML file names its formulation and policy (``formulation:`` and ``policy:``, each a registered name, or a
+mapping with ``name:`` and ``parameters:``; see `registry`). Without ``formulation:`` it is the published UAV4PE
+formulation, whose rewards are the ``rewards:`` block; POMCP's settings are the ``solver:`` block.
+
+Every problem (unknown key or section, wrong type, value out of range, missing key, a formulation or policy that
+is unknown, fails to import or refuses its parameters) raises `ConfigError` whose one-line message names the file,
+the line and the key. Command line::
 
     python -m uav4pe_mission_planner.config check FILE...     # one line per file, exit 1 if any is malformed
 """
@@ -19,23 +24,24 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import math
 import pathlib
 import re
 import sys
+import typing
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Tuple
 
 import yaml
+from uav4pe_environments.vocabulary import ACTION_KEYS
 
-from .uav4pe_model import build_uav4pe_pomdp
-
-POLICIES = ("pomcp", "always_explore")
 BELIEF_UPDATERS = ("particle", "exact")
 USED_IN = ("simulation", "emulation", "real")
-#: rollout policies: "random" or the snake_case name of an action to take at every rollout step
-ACTION_KEYS = ("stay_on_ground", "hover", "explore", "inspect", "land")
-ROLLOUT_POLICIES = ("random",) + ACTION_KEYS
+#: rollout policies: "random", "formulation" (the formulation's own, when it has one), the snake_case name of a
+#: navigation command or the name of a formulation's action to take at every rollout step
+ROLLOUT_POLICIES = ("random", "formulation") + ACTION_KEYS
+DEFAULT_FORMULATION = "uav4pe"
 DEFAULT_MAX_RUN_TIME_S = 720.0   # run_experiment.py's maxRunTime
 DEFAULT_MAX_DEPTH = 20           # BasicPOMCP's max_depth (the paper's maxDepthTree)
 
@@ -81,16 +87,31 @@ class SolverConfig:
     belief: str = "particle"
     #: particle filter tries per update; None = tree_queries (BasicPOMCP's default updater)
     particle_count: Optional[int] = None
+    #: the action POMCP returns: "value" (the root action of highest value, BasicPOMCP) or "visits" (most visited)
+    final_action: str = "value"
+    #: write each decision's search tree to the run log down to this many action levels (0: do not)
+    tree_log_depth: int = 0
+    #: in that tree, the most visited observation nodes kept under each action node
+    tree_log_children: int = 10
+
+
+@dataclass(frozen=True)
+class FormulationSpec:
+    """The configuration's ``formulation:``: a registered name and its parameters (checked, the plugin's type)."""
+    name: str = DEFAULT_FORMULATION
+    parameters: Any = None
 
 
 @dataclass(frozen=True)
 class MissionConfig:
     name: str
+    #: the policy's registered name (pomcp, always_explore, qmdp or an installed plugin's)
     policy: str
     discount: float
     n_steps: int
     max_depth: int
-    rewards: Rewards
+    #: the published formulation's six rewards (None for other formulations, whose rewards are parameters)
+    rewards: Optional[Rewards]
     max_run_time_s: List[float]
     solver: SolverConfig = SolverConfig()
     map_name: Optional[str] = None
@@ -99,10 +120,25 @@ class MissionConfig:
     legacy: Dict[str, Any] = field(default_factory=dict)
     notes: str = ""
     source: str = ""
+    formulation_spec: FormulationSpec = FormulationSpec()
+    #: the policy's parameters (an instance of its plugin's parameter dataclass, or None)
+    policy_parameters: Any = None
+
+    @functools.cached_property
+    def formulation(self):
+        """The `formulation.Formulation` of this configuration (built once per configuration object)."""
+        from .registry import formulation_plugin
+        return formulation_plugin(self.formulation_spec.name).build(self.formulation_spec.parameters, self)
 
     def model(self):
-        """The UAV4PE POMDP of this configuration."""
-        return build_uav4pe_pomdp(self.rewards, self.discount, name=self.name)
+        """The POMDP of this configuration's formulation."""
+        return self.formulation.model
+
+    def with_tree_log(self, depth: int) -> "MissionConfig":
+        """The same configuration, writing each decision's search tree to the run log down to `depth`."""
+        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 0:
+            raise ConfigError("%s: tree log depth must be an integer >= 0, got %r" % (self.source or self.name, depth))
+        return dataclasses.replace(self, solver=dataclasses.replace(self.solver, tree_log_depth=depth))
 
 
 # ---------------------------------------------------------------------------------------------- validation
@@ -114,7 +150,9 @@ class _Checker:
         self.lines = lines
 
     def fail(self, key_path: Tuple[str, ...], message: str):
-        line = self.lines.get(key_path)
+        key_path = tuple(key_path)
+        line = next((self.lines[key_path[:n]] for n in range(len(key_path), 0, -1) if key_path[:n] in self.lines),
+                    None)  # the key's line, else its closest parent's
         where = "%s:%d" % (self.path, line) if line else self.path
         raise ConfigError("%s: key '%s': %s" % (where, ".".join(key_path) or "<top>", message))
 
@@ -168,17 +206,108 @@ def _range_text(low, high, low_open, high_open):
                            "inf" if high is None else "%g" % high, ")" if high_open else "]")
 
 
-_TOP_KEYS = ("name", "policy", "discount", "n_steps", "max_depth", "max_run_time_s", "map", "used_in", "rewards",
-             "solver", "legacy", "notes")
-_REQUIRED_TOP = ("name", "policy", "discount", "n_steps", "max_depth", "max_run_time_s", "rewards")
+_TOP_KEYS = ("name", "formulation", "policy", "discount", "n_steps", "max_depth", "max_run_time_s", "map", "used_in",
+             "rewards", "solver", "legacy", "notes")
+_REQUIRED_TOP = ("name", "policy", "discount", "n_steps", "max_depth", "max_run_time_s")
+_PLUGIN_KEYS = ("name", "parameters")
 _REWARD_KEYS = tuple(f.name for f in dataclasses.fields(Rewards))
 _SOLVER_KEYS = tuple(f.name for f in dataclasses.fields(SolverConfig))
 
 
+def _plugin_choice(check: _Checker, value, key: str, lookup):
+    """(plugin, parameters data or None, key path of the parameters) of a ``formulation:``/``policy:`` entry: a
+    registered name, or a mapping with ``name`` and optional ``parameters``."""
+    from .registry import PluginError
+    name_path = (key,)
+    params, params_path = None, (key, "parameters")
+    if isinstance(value, dict):
+        check.mapping(value, (key,), _PLUGIN_KEYS, ("name",))
+        name_path = (key, "name")
+        value, params = value["name"], value.get("parameters")
+    if not isinstance(value, str):
+        check.fail(name_path, "value %r is not a name (a string, or a mapping with name and parameters)" % (value,))
+    try:
+        plugin = lookup(value)
+    except PluginError as error:
+        check.fail(name_path, str(error))
+    return plugin, params, params_path
+
+
+def parse_parameters(spec: type, data, check: _Checker, key_path: Tuple[str, ...]):
+    """An instance of the dataclass `spec` from the mapping `data`: unknown and missing keys, and values that are
+    not of the field's type (float, int, bool, str, Optional, List/Tuple of those, Dict of str to those), are
+    errors naming the key and its line; a `registry.ParameterError` (or ValueError) from the dataclass's
+    ``__post_init__`` too."""
+    from .registry import ParameterError
+    fields = [f for f in dataclasses.fields(spec) if f.init]
+    names = tuple(f.name for f in fields)
+    required = tuple(f.name for f in fields
+                     if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
+    check.mapping(data if data is not None else {}, key_path, names, required)
+    hints = typing.get_type_hints(spec)
+    values = {key: _typed_value(check, value, key_path + (key,), hints[key]) for key, value in (data or {}).items()}
+    try:
+        return spec(**values)
+    except ParameterError as error:
+        check.fail(key_path + (error.field,), error.message)
+    except (ValueError, TypeError) as error:
+        check.fail(key_path, str(error))
+
+
+def _typed_value(check: _Checker, value, key_path, hint):
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is typing.Union:
+        if value is None and type(None) in args:
+            return None
+        hint = next(a for a in args if a is not type(None))
+        origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if hint is float:
+        return check.number(value, key_path)
+    if hint is int:
+        return check.integer(value, key_path)
+    if hint is bool:
+        if not isinstance(value, bool):
+            check.fail(key_path, "value %r is not true/false" % (value,))
+        return value
+    if hint is str:
+        return check.string(value, key_path)
+    if origin in (list, tuple):
+        if not isinstance(value, list):
+            check.fail(key_path, "value %r is not a list" % (value,))
+        items = [_typed_value(check, item, key_path, args[0]) for item in value]
+        return items if origin is list else tuple(items)
+    if origin is dict:
+        if not isinstance(value, dict):
+            check.fail(key_path, "expected a mapping, got %s" % _describe(value))
+        return {str(k): _typed_value(check, v, key_path + (str(k),), args[1]) for k, v in value.items()}
+    if hint is typing.Any:
+        return value
+    raise TypeError("parameter %s: unsupported annotation %r (use float, int, bool, str, Optional, List, Tuple, Dict)"
+                    % (".".join(key_path), hint))
+
+
 def _build(data: Dict[str, Any], check: _Checker) -> MissionConfig:
+    from .registry import formulation_plugin, policy_plugin
     check.mapping(data, (), _TOP_KEYS, _REQUIRED_TOP)
     name = check.string(data["name"], ("name",))
-    policy = check.choice(data["policy"], ("policy",), POLICIES)
+    formulation, formulation_data, formulation_path = _plugin_choice(
+        check, data.get("formulation", DEFAULT_FORMULATION), "formulation", formulation_plugin)
+    if formulation.parse is not None:
+        formulation_parameters = formulation.parse(formulation_data, check, formulation_path)
+    elif formulation.parameters is not None:
+        formulation_parameters = parse_parameters(formulation.parameters, formulation_data, check, formulation_path)
+    elif formulation_data is not None:
+        check.fail(formulation_path, "formulation %s takes no parameters" % formulation.name)
+    else:
+        formulation_parameters = None
+    policy, policy_data, policy_path = _plugin_choice(check, data["policy"], "policy", policy_plugin)
+    if policy.parameters is not None:
+        policy_parameters = parse_parameters(policy.parameters, policy_data, check, policy_path)
+    elif policy_data is not None:
+        check.fail(policy_path, "policy %s takes no parameters%s" % (
+            policy.name, " (its settings are the solver: block)" if policy.name == "pomcp" else ""))
+    else:
+        policy_parameters = None
     discount = check.number(data["discount"], ("discount",), 0.0, 1.0, low_open=True)
     n_steps = check.integer(data["n_steps"], ("n_steps",), 1)
     max_depth = check.integer(data["max_depth"], ("max_depth",), 1)
@@ -188,8 +317,16 @@ def _build(data: Dict[str, Any], check: _Checker) -> MissionConfig:
     if not run_times:
         check.fail(("max_run_time_s",), "empty list")
     max_run_time_s = [check.number(v, ("max_run_time_s",), 0.0, low_open=True) for v in run_times]
-    rewards_data = check.mapping(data["rewards"], ("rewards",), _REWARD_KEYS, _REWARD_KEYS)
-    rewards = Rewards(**{k: check.number(rewards_data[k], ("rewards", k)) for k in _REWARD_KEYS})
+    if formulation.name == DEFAULT_FORMULATION:
+        if "rewards" not in data:
+            check.fail(("rewards",), "missing required key (the uav4pe formulation's six rewards)")
+        rewards_data = check.mapping(data["rewards"], ("rewards",), _REWARD_KEYS, _REWARD_KEYS)
+        rewards = Rewards(**{k: check.number(rewards_data[k], ("rewards", k)) for k in _REWARD_KEYS})
+    elif "rewards" in data:
+        check.fail(("rewards",), "only the uav4pe formulation reads rewards: here; formulation %s takes its rewards "
+                                 "under formulation.parameters" % formulation.name)
+    else:
+        rewards = None
     solver_data = check.mapping(data.get("solver") or {}, ("solver",), _SOLVER_KEYS)
     solver_values = {}
     for key, value in solver_data.items():
@@ -201,13 +338,19 @@ def _build(data: Dict[str, Any], check: _Checker) -> MissionConfig:
         elif key == "max_time_s":
             solver_values[key] = None if value is None else check.number(value, kp, 0.0, low_open=True)
         elif key == "rollout_policy":
-            solver_values[key] = check.choice(value, kp, ROLLOUT_POLICIES)
+            solver_values[key] = value  # checked against the formulation's actions below
         elif key == "default_action":
-            solver_values[key] = None if value is None else check.choice(value, kp, ACTION_KEYS)
+            solver_values[key] = value
         elif key == "belief":
             solver_values[key] = check.choice(value, kp, BELIEF_UPDATERS)
         elif key == "particle_count":
             solver_values[key] = None if value is None else check.integer(value, kp, 1)
+        elif key == "final_action":
+            solver_values[key] = check.choice(value, kp, ("value", "visits"))
+        elif key == "tree_log_depth":
+            solver_values[key] = check.integer(value, kp, 0)
+        elif key == "tree_log_children":
+            solver_values[key] = check.integer(value, kp, 1)
     map_name = data.get("map")
     if map_name is not None:
         check.string(map_name, ("map",))
@@ -221,10 +364,35 @@ def _build(data: Dict[str, Any], check: _Checker) -> MissionConfig:
         _check_legacy(check, ("legacy", key), key, value)
     notes = data.get("notes") or ""
     check.string(notes, ("notes",))
-    return MissionConfig(name=name, policy=policy, discount=discount, n_steps=n_steps, max_depth=max_depth,
-                         rewards=rewards, max_run_time_s=max_run_time_s, solver=SolverConfig(**solver_values),
-                         map_name=map_name, used_in=used_in, legacy=dict(legacy), notes=notes.strip(),
-                         source=check.path)
+    config = MissionConfig(name=name, policy=policy.name, discount=discount, n_steps=n_steps, max_depth=max_depth,
+                           rewards=rewards, max_run_time_s=max_run_time_s, solver=SolverConfig(**solver_values),
+                           map_name=map_name, used_in=used_in, legacy=dict(legacy), notes=notes.strip(),
+                           source=check.path, formulation_spec=FormulationSpec(formulation.name, formulation_parameters),
+                           policy_parameters=policy_parameters)
+    from .formulation import FormulationError
+    from .pomdp import ModelError
+    try:
+        built = config.formulation
+    except (FormulationError, ModelError, ValueError) as error:
+        check.fail(("formulation",) if "formulation" in data else (), "formulation %s: %s" % (formulation.name, error))
+    action_keys = tuple(ACTION_KEYS) + tuple(n for n in built.model.action_names if n not in ACTION_KEYS)
+    rollouts = ("random",) + (("formulation",) if built.rollout_policy() is not None else ()) + action_keys
+    for key, choices in (("rollout_policy", rollouts), ("default_action", action_keys)):
+        value = solver_values.get(key)
+        if value is not None:
+            check.choice(value, ("solver", key), choices)
+    return config
+
+
+def resolve_action(formulation, name: str) -> int:
+    """The formulation's action for a ``solver:`` action name: one of its own action names, or the snake_case name
+    of a navigation command (the first action sending that command)."""
+    if name in formulation.model.action_names:
+        return formulation.model.action_names.index(name)
+    action = formulation.action_for_command(ACTION_KEYS.index(name)) if name in ACTION_KEYS else None
+    if action is None:
+        raise ConfigError("formulation %s has no action %r" % (formulation.name, name))
+    return action
 
 
 # ---------------------------------------------------------------------------------------------- YAML
@@ -242,6 +410,10 @@ def _yaml_lines(node, prefix=(), lines=None, path=""):
             seen.add(key)
             lines[prefix + (key,)] = key_node.start_mark.line + 1
             _yaml_lines(value_node, prefix + (key,), lines, path)
+    elif isinstance(node, yaml.SequenceNode):
+        for index, item in enumerate(node.value):  # list items are key "[i]" (the formulation tables' rules)
+            lines[prefix + ("[%d]" % index,)] = item.start_mark.line + 1
+            _yaml_lines(item, prefix + ("[%d]" % index,), lines, path)
     return lines
 
 
@@ -461,11 +633,16 @@ def load_config(path) -> MissionConfig:
 
 def _summary(config: MissionConfig) -> str:
     r = config.rewards
-    return ("%s: policy=%s discount=%g n_steps=%d max_depth=%d max_run_time_s=%s rewards=(insp %g, expl %g, "
-            "landed %g, landing %g, hover %g, illegal %g) tree_queries=%d"
+    if r is not None:
+        model_text = ("rewards=(insp %g, expl %g, landed %g, landing %g, hover %g, illegal %g)"
+                      % (r.inspecting, r.exploring, r.landed, r.landing, r.hovering, r.illegal_move_penalty))
+    else:
+        m = config.model()
+        model_text = ("formulation=%s (%d states, %d actions, %d observations)"
+                      % (config.formulation_spec.name, m.n_states, m.n_actions, m.n_observations))
+    return ("%s: policy=%s discount=%g n_steps=%d max_depth=%d max_run_time_s=%s %s tree_queries=%d"
             % (config.name, config.policy, config.discount, config.n_steps, config.max_depth,
-               "/".join("%g" % t for t in config.max_run_time_s), r.inspecting, r.exploring, r.landed, r.landing,
-               r.hovering, r.illegal_move_penalty, config.solver.tree_queries))
+               "/".join("%g" % t for t in config.max_run_time_s), model_text, config.solver.tree_queries))
 
 
 def main(argv=None) -> int:
@@ -475,12 +652,12 @@ def main(argv=None) -> int:
     check_parser = sub.add_parser("check", help="load and validate files; exit 1 if any is malformed")
     check_parser.add_argument("files", nargs="+")
     args = parser.parse_args(argv)
-    from .pomdp import ModelError, check_model
+    from .pomdp import ModelError
     failed = 0
     for name in args.files:
         try:
             config = load_config(name)
-            check_model(config.model())
+            config.formulation.check()
         except (ConfigError, ModelError) as error:
             print("error: %s" % error, file=sys.stderr)
             failed += 1

@@ -1,11 +1,13 @@
 """The mission planner node: one planner decision per planning period, on ROS time.
 
 Subscribes
-  ~state (uav4pe_msgs/MissionState, default /uav4pe_navigation/state): the navigation's flight state, the
-      planner's observation. Messages with an unknown flight state are rejected with a throttled warning.
+  ~state (uav4pe_msgs/MissionState, default /uav4pe_navigation/state): what the navigation reports (flight state,
+      battery, explored fraction, surface, target found, mission time), which the configuration's formulation turns
+      into its observation. Messages with an unknown flight state are rejected with a throttled warning.
 Publishes
   ~command (uav4pe_msgs/Action, latched): each decision, stamped with its due time, with the planner information
-      (tree queries, planning time, root values and visits, belief before the decision).
+      (tree queries, planning time, root values and visits by navigation command, belief over the flight states
+      before the decision).
 Parameters
   ~conf (str, "conf7.1"): configuration name (a shipped YAML or an original INI) or a file path.
   ~seed (int, 0): seed of the planner's random generator.
@@ -26,6 +28,7 @@ from rosgraph_msgs.msg import Clock
 from uav4pe_msgs.msg import Action, MissionState
 
 from uav4pe_mission_planner.config import load_config
+from uav4pe_mission_planner.formulation import NavigationReport
 from uav4pe_mission_planner.policy import make_policy
 
 N_FLIGHT_STATES = 5
@@ -45,7 +48,7 @@ class PlannerNode:
         self.state_period_s = state_period_s
         self.state_wait_s = state_wait_s
         self.cond = threading.Condition()
-        self.latest = None          # (stamp_s, flight_state)
+        self.latest = None          # (stamp_s, NavigationReport)
         self.decisions = 0
         self.pub = rospy.Publisher("~command", Action, queue_size=10, latch=True)
         rospy.Subscriber("~state", MissionState, self.on_state, queue_size=50)
@@ -55,12 +58,17 @@ class PlannerNode:
             rospy.logwarn_throttle(5.0, "mission planner: ignoring a MissionState with unknown flight_state %d"
                                    % msg.flight_state)
             return
+        try:
+            report = report_of(msg)
+        except ValueError as error:
+            rospy.logwarn_throttle(5.0, "mission planner: ignoring a MissionState: %s" % error)
+            return
         with self.cond:
-            self.latest = (msg.header.stamp.to_sec(), int(msg.flight_state))
+            self.latest = (msg.header.stamp.to_sec(), report)
             self.cond.notify_all()
 
     def _observation(self, due_s):
-        """The flight state of the tick before `due_s` (or the latest one after a wall-clock wait)."""
+        """The navigation's report of the tick before `due_s` (or the latest one after a wall-clock wait)."""
         wanted = due_s - self.state_period_s - TIME_TOLERANCE_S
         deadline = time.monotonic() + self.state_wait_s
         with self.cond:
@@ -88,13 +96,31 @@ class PlannerNode:
             if not wait_until(due):
                 return
             if last_action is not None:
-                observation = self._observation(due)
-                if observation is not None:
-                    self.policy.observe(last_action, observation)
+                report = self._observation(due)
+                if report is not None:
+                    observe(self.policy, last_action, report)
             action, info = self.policy.act()
             self.decisions += 1
             last_action = int(action)
-            self.pub.publish(action_message(action, self.decisions, info, rospy.Time.from_sec(due)))
+            self.pub.publish(action_message(action, self.decisions, info, rospy.Time.from_sec(due),
+                                            getattr(self.policy, "formulation", None)))
+
+
+def report_of(msg) -> NavigationReport:
+    """The planner's NavigationReport of a uav4pe_msgs/MissionState."""
+    return NavigationReport(flight_state=int(msg.flight_state),
+                            battery_fraction=min(1.0, max(0.0, float(msg.battery_fraction))),
+                            explored_fraction=min(1.0, max(0.0, float(msg.explored_fraction))),
+                            surface_type=int(msg.surface_type), target_found=bool(msg.target_found),
+                            mission_time_s=max(0.0, float(msg.mission_time_s)))
+
+
+def observe(policy, action, report: NavigationReport) -> None:
+    """Everything the navigation reported to a policy that takes it, else the flight state."""
+    if hasattr(policy, "observe_report"):
+        policy.observe_report(action, report)
+    else:
+        policy.observe(action, report.flight_state)
 
 
 def wait_until(due_s):
@@ -121,14 +147,19 @@ def _info(info, key, default):
     return default if value is None else value
 
 
-def action_message(action, decision_number, info, stamp):
-    """The uav4pe_msgs/Action of a decision and its planner information."""
+def action_message(action, decision_number, info, stamp, formulation=None):
+    """The uav4pe_msgs/Action of a decision and its planner information; with the policy's `formulation`, root
+    values and visits are given by navigation command (its actions may be more, or named otherwise)."""
     msg = Action(action=int(action), decision_number=decision_number)
     msg.header.stamp = stamp
     msg.tree_queries = int(_info(info, "tree_queries", 0))
     msg.planning_time_s = float(_info(info, "planning_time_s", 0.0))
-    msg.root_values = [float(v) for v in _info(info, "root_values", [math.nan] * 5)]
-    msg.root_visits = [int(v) for v in _info(info, "root_visits", [0] * 5)]
+    values = _info(info, "root_values", [math.nan] * 5)
+    visits = _info(info, "root_visits", [0] * 5)
+    if formulation is not None:
+        values, visits = formulation.per_command(values, visits)
+    msg.root_values = [float(v) for v in values]
+    msg.root_visits = [int(v) for v in visits]
     msg.belief = [float(v) for v in _info(info, "belief", [1.0, 0.0, 0.0, 0.0, 0.0])]
     return msg
 
@@ -139,7 +170,8 @@ def warm_up(config, seed):
     policy = make_policy(config, seed)
     policy.reset()
     action, _ = policy.act()
-    policy.observe(int(action), 0)
+    observe(policy, int(action), NavigationReport(flight_state=0, battery_fraction=1.0, explored_fraction=0.0,
+                                                  surface_type=1, target_found=False, mission_time_s=0.0))
     policy.act()
 
 

@@ -1,8 +1,12 @@
 """POMCP (PO-UCT) with BasicPOMCP.jl's semantics, in two implementations of one algorithm.
 
-* compiled (`backend="compiled"`): for a `TabularPOMDP`, the numba kernel in `_pomcp_kernel` over flat arrays,
-  preallocated once per planner and sized by the query budget (memory does not grow across decisions);
+* compiled (`backend="compiled"`): for a `TabularPOMDP`, the numba kernel in `_pomcp_kernel`, and for a
+  `generative.CompiledGenerativePOMDP` (a numba-jitted step function) the kernel in `_generative_kernel`, both over
+  flat arrays preallocated once per planner and sized by the query budget (memory does not grow across decisions);
 * generic (`backend="python"`): pure Python for any `POMDP` with a generative `step`.
+
+After a decision, `POMCPPlanner.tree_snapshot(depth)` returns the search tree down to `depth` action levels (visit
+counts and values, JSON-ready) for the run log.
 
 Semantics (BasicPOMCP.jl v0.3.12, src/solver.jl):
 * a fresh tree for every decision, no reuse; each query samples a root state from the belief (terminal samples
@@ -11,7 +15,8 @@ Semantics (BasicPOMCP.jl v0.3.12, src/solver.jl):
 * one new observation node per query, inserted with all actions as children, then valued by a rollout (random
   by default) of the remaining steps; ``max_depth`` counts tree and rollout steps together; no eps cut-off;
 * backups are incremental means of the discounted return; the final action is the root action of highest value
-  (the last one wins among equal values; unvisited actions keep the value 0, as in BasicPOMCP);
+  (the last one wins among equal values; unvisited actions keep the value 0, as in BasicPOMCP), or with
+  ``final_action="visits"`` the most visited one (an option for formulations with very noisy returns);
 * the search stops after `tree_queries` queries or when `max_time_s` has run out (checked before every query
   in the generic path, before every chunk of `time_check_every` queries in the compiled path);
 * if every sampled root state is terminal, `AllSamplesTerminal` is raised; that and any other error during the
@@ -27,7 +32,12 @@ from typing import Callable, Optional, Tuple
 
 import numpy as np
 
+from .generative import CompiledGenerativePOMDP
 from .pomdp import POMDP, TabularPOMDP
+
+
+#: how the planner picks its action from the root's statistics
+FINAL_ACTIONS = ("value", "visits")
 
 
 class PlanningError(RuntimeError):
@@ -52,6 +62,9 @@ class POMCPSettings:
     default_action: Optional[int] = None
     #: compiled path only: queries between two clock checks when max_time_s is set
     time_check_every: int = 32
+    #: the action returned: "value" (the root action of highest value, BasicPOMCP's rule) or "visits" (the most
+    #: visited root action)
+    final_action: str = "value"
 
     def __post_init__(self):
         if not (isinstance(self.tree_queries, (int, np.integer)) and self.tree_queries >= 1):
@@ -62,6 +75,8 @@ class POMCPSettings:
             raise ValueError("exploration_constant must be finite and >= 0, got %r" % (self.exploration_constant,))
         if self.max_time_s is not None and not self.max_time_s > 0:
             raise ValueError("max_time_s must be > 0 or None, got %r" % (self.max_time_s,))
+        if self.final_action not in FINAL_ACTIONS:
+            raise ValueError("final_action must be one of %s, got %r" % (", ".join(FINAL_ACTIONS), self.final_action))
 
 
 @dataclass
@@ -98,7 +113,7 @@ def _rollout_matrix(model: POMDP, rollout_policy) -> np.ndarray:
     return matrix
 
 
-def _seed_words(rng: np.random.Generator) -> np.ndarray:
+def seed_words(rng: np.random.Generator) -> np.ndarray:
     """Four xoshiro256 state words from the Generator (splitmix64 of one 64-bit draw; never all zero)."""
     mask = (1 << 64) - 1
     x = int(rng.integers(0, 2 ** 63)) | 1
@@ -123,20 +138,25 @@ class POMCPPlanner:
                  backend: str = "auto", clock: Callable[[], float] = time.perf_counter):
         if rng is None:
             raise ValueError("POMCPPlanner needs an explicit numpy Generator (rng=np.random.default_rng(seed))")
+        compilable = isinstance(model, (TabularPOMDP, CompiledGenerativePOMDP))
         if backend == "auto":
-            backend = "compiled" if isinstance(model, TabularPOMDP) else "python"
+            backend = "compiled" if compilable else "python"
         if backend not in ("compiled", "python"):
             raise ValueError("backend must be 'auto', 'compiled' or 'python', got %r" % (backend,))
-        if backend == "compiled" and not isinstance(model, TabularPOMDP):
-            raise ValueError("the compiled backend needs a TabularPOMDP")
+        if backend == "compiled" and not compilable:
+            raise ValueError("the compiled backend needs a TabularPOMDP or a CompiledGenerativePOMDP (a numba-jitted "
+                             "step function), got %s" % type(model).__name__)
         self.model = model
         self.settings = settings
         self.rng = rng
         self.backend = backend
         self.clock = clock
         self._rollout = _rollout_matrix(model, settings.rollout_policy)
-        if backend == "compiled":
+        self._python_tree = None
+        if backend == "compiled" and isinstance(model, TabularPOMDP):
             self._allocate()
+        elif backend == "compiled":
+            self._allocate_generative()
 
     # ------------------------------------------------------------------ compiled path
     def _allocate(self):
@@ -160,28 +180,58 @@ class POMCPPlanner:
         self._path_an = np.zeros(depth, dtype=np.int64)
         self._path_r = np.zeros(depth, dtype=np.float64)
 
+    def _allocate_generative(self):
+        from . import _generative_kernel
+        self._kernel = _generative_kernel.run_queries
+        m = self.model
+        capacity = self.settings.tree_queries + 1
+        tree = _generative_kernel.empty_tree(capacity, m.n_actions)
+        self._node_n, self._act_n, self._act_v = tree["node_n"], tree["act_n"], tree["act_v"]
+        self._first_child, self._next_sibling, self._node_obs = (tree["first_child"], tree["next_sibling"],
+                                                                 tree["node_obs"])
+        rollout = self._rollout
+        if np.all(rollout == rollout[:1]):  # the same action distribution in every state: one row
+            rollout = rollout[:1]
+        self._rollout_cum = np.ascontiguousarray(np.cumsum(rollout, axis=1))
+        self._counters = np.zeros(4, dtype=np.int64)
+        depth = self.settings.max_depth
+        self._path_h = np.zeros(depth, dtype=np.int64)
+        self._path_an = np.zeros(depth, dtype=np.int64)
+        self._path_r = np.zeros(depth, dtype=np.float64)
+
     @property
     def tree_arrays(self) -> Tuple[np.ndarray, ...]:
         """The preallocated tree arrays (compiled path), for memory checks."""
-        return (self._node_n, self._act_n, self._act_v, self._child)
+        if isinstance(self.model, TabularPOMDP):
+            return (self._node_n, self._act_n, self._act_v, self._child)
+        return (self._node_n, self._act_n, self._act_v, self._first_child, self._next_sibling, self._node_obs)
 
     def _search_compiled(self, belief) -> Tuple[np.ndarray, np.ndarray, int, int, int]:
         m = self.model
-        n_a, n_o = m.n_actions, m.n_observations
-        probs = np.asarray(belief.probabilities(m.n_states), dtype=np.float64)
-        belief_cum = np.ascontiguousarray(np.cumsum(probs))
+        n_a = m.n_actions
         # reset the root (node 0); other nodes are initialised when the kernel creates them
         self._node_n[0] = 0
         self._act_n[:n_a] = 0
         self._act_v[:n_a] = 0.0
-        self._child[:n_a * n_o] = -1
         counters = self._counters
         counters[:] = (1, 0, 0, len(self._node_n))
-        rng_state = _seed_words(self.rng)
+        rng_state = seed_words(self.rng)
         s = self.settings
-        args = (belief_cum, self._t_cum, self._z_cum, self._reward, self._terminal, self._rollout_cum,
-                float(m.discount), float(s.exploration_constant), int(s.max_depth), self._node_n, self._act_n,
-                self._act_v, self._child, counters, rng_state, self._path_h, self._path_an, self._path_r)
+        tree = (float(m.discount), float(s.exploration_constant), int(s.max_depth), self._node_n, self._act_n,
+                self._act_v)
+        path = (counters, rng_state, self._path_h, self._path_an, self._path_r)
+        if isinstance(m, TabularPOMDP):
+            probs = np.asarray(belief.probabilities(m.n_states), dtype=np.float64)
+            belief_cum = np.ascontiguousarray(np.cumsum(probs))
+            self._child[:n_a * m.n_observations] = -1
+            args = ((belief_cum, self._t_cum, self._z_cum, self._reward, self._terminal, self._rollout_cum) + tree
+                    + (self._child,) + path)
+        else:
+            root_states, root_cum = _support(belief, m.n_states)
+            self._first_child[:n_a] = -1
+            args = ((m.step_function, m.params, m.n_observations, root_states, root_cum, m.terminal,
+                     self._rollout_cum) + tree
+                    + (self._first_child, self._next_sibling, self._node_obs) + path)
         if s.max_time_s is None:
             self._kernel(int(s.tree_queries), *args)
         else:
@@ -276,10 +326,12 @@ class POMCPPlanner:
                 continue
             nonterminal += 1
             simulate(state, 0, s.max_depth)
+        self._python_tree = (node_n, act_n, act_v, child)
         return (np.array(act_v[0]), np.array(act_n[0], dtype=np.int64), queries, nonterminal, len(node_n))
 
     # ------------------------------------------------------------------ common
     def plan(self, belief) -> Tuple[int, PlanInfo]:
+        s = self.settings
         start = self.clock()
         try:
             if self.backend == "compiled":
@@ -298,11 +350,89 @@ class POMCPPlanner:
                             default_action_used=True, error="%s: %s" % (type(error).__name__, error))
             return info.action, info
         elapsed = self.clock() - start
+        # the root action of highest value, the last one among equals (BasicPOMCP), or with final_action "visits"
+        # the most visited one (the highest value among equally visited ones): robust when returns are so noisy
+        # that a rarely tried action's mean can be the highest by chance
         best = 0
         for a in range(1, len(values)):
-            if values[a] >= values[best]:
+            if s.final_action == "visits" and visits[a] != visits[best]:
+                if visits[a] > visits[best]:
+                    best = a
+            elif values[a] >= values[best]:
                 best = a
         root_values = tuple(float(v) if n > 0 else math.nan for v, n in zip(values, visits))
         info = PlanInfo(action=best, tree_queries=queries, planning_time_s=elapsed, root_values=root_values,
                         root_visits=tuple(int(n) for n in visits), nodes=nodes)
         return best, info
+
+    # ------------------------------------------------------------------ introspection
+    def tree_snapshot(self, depth: int, max_children: int = 10) -> dict:
+        """The tree of the last decision down to `depth` action levels (1 = the root's actions only), JSON-ready:
+        ``{"visits": N, "actions": [{"action": name, "visits": n, "value": v or None, "children": [{"observation":
+        name, "visits": N', "actions": [...]}, ...], "more_children": k}, ...]}``. Under each action node the
+        `max_children` most visited observation nodes are given; ``more_children`` counts the others."""
+        if depth < 1:
+            raise ValueError("tree depth must be >= 1, got %r" % (depth,))
+        m = self.model
+        if self.backend == "python":
+            if self._python_tree is None:
+                raise PlanningError("no decision has been planned yet")
+            node_n, act_n, act_v, child = self._python_tree
+            children_by_action = {}
+            for (h, a, o), k in child.items():
+                children_by_action.setdefault((h, a), []).append((o, k))
+
+            def stats(h):
+                return node_n[h], act_n[h], act_v[h]
+
+            def children(h, a):
+                return children_by_action.get((h, a), [])
+        else:
+            n_a = m.n_actions
+            if isinstance(m, TabularPOMDP):
+                n_o = m.n_observations
+
+                def children(h, a):
+                    row = self._child[(h * n_a + a) * n_o:(h * n_a + a + 1) * n_o]
+                    return [(int(o), int(row[o])) for o in np.flatnonzero(row >= 0)]
+            else:
+                def children(h, a):
+                    out, k = [], int(self._first_child[h * n_a + a])
+                    while k >= 0:
+                        out.append((int(self._node_obs[k]), k))
+                        k = int(self._next_sibling[k])
+                    return out
+
+            def stats(h):
+                return (int(self._node_n[h]), self._act_n[h * n_a:(h + 1) * n_a],
+                        self._act_v[h * n_a:(h + 1) * n_a])
+
+        def node(h, levels):
+            visits, ns, vs = stats(h)
+            actions = []
+            for a in range(m.n_actions):
+                n = int(ns[a])
+                entry = {"action": m.action_names[a], "visits": n, "value": round(float(vs[a]), 6) if n else None}
+                if levels > 1 and n:
+                    kids = sorted(children(h, a), key=lambda item: -int(stats(item[1])[0]))
+                    entry["children"] = [dict(observation=m.observation_names[o], **node(k, levels - 1))
+                                         for o, k in kids[:max_children]]
+                    entry["more_children"] = max(0, len(kids) - max_children)
+                actions.append(entry)
+            return {"visits": int(visits), "actions": actions}
+
+        return node(0, depth)
+
+
+def _support(belief, n_states: int) -> Tuple[np.ndarray, np.ndarray]:
+    """(states, cumulative weights) of a belief's support, for the generative kernel's root sampling."""
+    particles = getattr(belief, "particles", None)
+    if particles is not None:
+        states, counts = np.unique(np.asarray(particles, dtype=np.int64), return_counts=True)
+        weights = counts.astype(np.float64)
+    else:
+        probs = np.asarray(belief.probabilities(n_states), dtype=np.float64)
+        states = np.flatnonzero(probs > 0).astype(np.int64)
+        weights = probs[states]
+    cum = np.cumsum(weights)
+    return np.ascontiguousarray(states), np.ascontiguousarray(cum / cum[-1])

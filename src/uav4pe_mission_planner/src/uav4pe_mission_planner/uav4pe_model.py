@@ -12,35 +12,19 @@ one, and the planner's belief after an action is Table 2's row for that action.
 """
 from __future__ import annotations
 
-import enum
 from typing import TYPE_CHECKING
 
 import numpy as np
+from uav4pe_environments.vocabulary import ACTION_NAMES, FLIGHT_STATE_NAMES, Action, FlightState
 
+from .formulation import Formulation
 from .pomdp import TabularPOMDP
+from .registry import FormulationPlugin
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .config import Rewards
+    from .config import MissionConfig, Rewards
 
-
-class FlightState(enum.IntEnum):
-    LANDED = 0
-    HOVERING = 1
-    EXPLORING = 2
-    INSPECTING = 3
-    LANDING = 4
-
-
-class Action(enum.IntEnum):
-    STAY_ON_GROUND = 0
-    HOVER = 1
-    EXPLORE = 2
-    INSPECT = 3
-    LAND = 4
-
-
-STATE_NAMES = ("Landed", "Hovering", "Exploring", "Inspecting", "Landing")
-ACTION_NAMES = ("StayOnGround", "Hover", "Explore", "Inspect", "Land")
+STATE_NAMES = FLIGHT_STATE_NAMES
 OBSERVATION_NAMES = STATE_NAMES
 
 #: Table 1: observation probability of each (observed) state after action a_t; rows = actions, columns = states.
@@ -96,3 +80,15 @@ def build_uav4pe_pomdp(rewards: "Rewards", discount: float, name: str = "uav4pe"
     b0[FlightState.LANDED] = 1.0
     return TabularPOMDP(name=name, state_names=STATE_NAMES, action_names=ACTION_NAMES,
                         observation_names=OBSERVATION_NAMES, T=T, Z=Z, R=R, b0=b0, discount=discount)
+
+
+def _build_published(parameters, config: "MissionConfig") -> Formulation:
+    """The registered ``uav4pe`` formulation: the published model with the configuration's rewards and discount;
+    observation = the navigation's flight state, action = the navigation command of the same number."""
+    model = build_uav4pe_pomdp(config.rewards, config.discount, name=config.name)
+    return Formulation("uav4pe", model, source=config.source)
+
+
+FORMULATION_PLUGIN = FormulationPlugin(
+    name="uav4pe", build=_build_published,
+    description="the UAV4PE formulation as published (Tables 1 and 2, Algorithm 1); rewards from rewards:")

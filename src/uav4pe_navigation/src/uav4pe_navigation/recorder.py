@@ -40,11 +40,16 @@ class MissionRecorder:
                      decision_period_s=self.decision_period_s)
 
     def decision(self, now_s: float, action: int, info: Any, observed_state: int) -> None:
+        """Log one decision; what the planner puts in ``info.log_fields`` (its search tree, a belief summary) is
+        logged with it."""
         queries = int(info_field(info, "tree_queries", 0) or 0)
         self.tree_queries += queries
-        self.log.add(now_s, "decision", action=action, name=ACTION_LABELS[action] if 0 <= action < len(ACTION_LABELS) else None,
-                     observed_state=observed_state, tree_queries=queries,
-                     root_values=info_field(info, "root_values"), belief=info_field(info, "belief"))
+        fields = dict(action=action, name=ACTION_LABELS[action] if 0 <= action < len(ACTION_LABELS) else None,
+                      observed_state=observed_state, tree_queries=queries,
+                      root_values=info_field(info, "root_values"), belief=info_field(info, "belief"))
+        for key, value in (info_field(info, "log_fields", None) or {}).items():
+            fields.setdefault(key, value)
+        self.log.add(now_s, "decision", **fields)
         self.sequence.append(action)
 
     def sample(self, position_enu_m, battery_fraction: float) -> None:

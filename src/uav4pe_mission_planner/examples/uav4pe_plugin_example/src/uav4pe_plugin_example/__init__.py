@@ -1,0 +1,1 @@
+"""An example UAV4PE planner plugin: the ``battery-return`` formulation and the ``explore-until-low`` policy."""
