@@ -11,6 +11,7 @@ import time
 
 import pytest
 from hypothesis import settings
+from uav4pe_environments.processes import stop_group
 
 # Hypothesis example counts: "quick" by default, HYPOTHESIS_PROFILE=deep for a longer search (tests that set
 # max_examples themselves keep their own count).
@@ -74,12 +75,7 @@ def ros_master(tmp_path_factory):
         try:
             yield uri
         finally:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+            stop_group(proc, signal.SIGINT)
             log.close()
             for key, value in saved.items():
                 if value is None:
@@ -114,10 +110,6 @@ def spawn(ros_master):
     yield _spawn
     for proc in procs:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
+            os.killpg(proc.pid, signal.SIGINT)   # all at once, so that they shut down side by side
     for proc in procs:
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        stop_group(proc, signal.SIGINT)

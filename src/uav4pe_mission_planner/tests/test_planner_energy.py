@@ -12,7 +12,7 @@ from uav4pe_mission_planner.energy import EnergyParameters, decode, encode, enco
 from uav4pe_mission_planner.formulation import NavigationReport
 from uav4pe_mission_planner.generative import CompiledGenerativePOMDP
 from uav4pe_mission_planner.policy import POMCPPolicy, make_policy
-from uav4pe_mission_planner.pomcp import seed_words
+from uav4pe_mission_planner.generative import seed_words
 from uav4pe_mission_planner.pomdp import check_model
 
 LANDED, HOVERING, EXPLORING, INSPECTING, LANDING = range(5)

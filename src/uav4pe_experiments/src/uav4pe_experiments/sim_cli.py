@@ -70,10 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        from uav4pe_mission_planner.config import load_config
-        conf = load_config(args.conf)  # the run is named after the configuration's name, not its file's path
+        conf = args.conf
         if args.log_tree is not None:
-            conf = conf.with_tree_log(args.log_tree)
+            from uav4pe_mission_planner.config import load_config
+            conf = load_config(args.conf).with_tree_log(args.log_tree)
         result = run_mission(conf=conf, map_name=args.map, seed=args.seed, out_dir=args.out,
                              max_run_time_s=args.max_run_time, navigation=args.navigation,
                              decision_period_s=args.decision_period, vision=args.vision)

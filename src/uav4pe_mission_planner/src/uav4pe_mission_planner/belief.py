@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .generative import CompiledGenerativePOMDP
+from .generative import CompiledGenerativePOMDP, seed_words
 from .pomdp import POMDP, TabularPOMDP
 
 _LOG = logging.getLogger(__name__)
@@ -172,7 +172,6 @@ class CompiledParticleFilter:
         return ParticleBelief(draws.astype(np.int64))
 
     def update(self, belief: ParticleBelief, action: int, observation: int) -> ParticleBelief:
-        from .pomcp import seed_words
         m = self.model
         kept, _tries = self._filter(m.step_function, m.params, m.n_states,
                                     np.ascontiguousarray(belief.particles, dtype=np.int64),

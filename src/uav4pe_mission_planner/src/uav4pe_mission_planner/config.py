@@ -36,6 +36,10 @@ from typing import Any, Dict, List, Optional, Tuple
 import yaml
 from uav4pe_environments.vocabulary import ACTION_KEYS
 
+from uav4pe_environments import resources
+
+from .uav4pe_model import Rewards
+
 BELIEF_UPDATERS = ("particle", "exact")
 USED_IN = ("simulation", "emulation", "real")
 #: rollout policies: "random", "formulation" (the formulation's own, when it has one), the snake_case name of a
@@ -51,8 +55,8 @@ class ConfigError(ValueError):
 
 
 def config_dir() -> pathlib.Path:
-    """The package's config/ folder (source or install space), located from this module."""
-    return pathlib.Path(__file__).resolve().parents[2] / "config"
+    """The package's config/ folder in its catkin share folder (the source package in devel, share/ installed)."""
+    return resources.find("uav4pe_mission_planner", "config")
 
 
 def shipped_config_paths() -> List[pathlib.Path]:
@@ -62,17 +66,6 @@ def shipped_config_paths() -> List[pathlib.Path]:
 
 def _name_key(name: str):
     return tuple(int(part) if part.isdigit() else part for part in re.split(r"[.]", name.replace("conf", "")))
-
-
-@dataclass(frozen=True)
-class Rewards:
-    """The six reward parameters of Algorithm 1."""
-    inspecting: float
-    exploring: float
-    landed: float
-    landing: float
-    hovering: float
-    illegal_move_penalty: float
 
 
 @dataclass(frozen=True)

@@ -58,7 +58,6 @@ class CompiledGenerativePOMDP(POMDP):
 
     def step(self, state, action, rng):
         from . import _generative_kernel
-        from .pomcp import seed_words
         next_states = np.zeros(1, dtype=np.int64)
         observations = np.zeros(1, dtype=np.int64)
         rewards = np.zeros(1, dtype=np.float64)
@@ -71,3 +70,17 @@ class CompiledGenerativePOMDP(POMDP):
 
     def is_terminal(self, state):
         return bool(self.terminal[state])
+
+
+def seed_words(rng: np.random.Generator) -> np.ndarray:
+    """Four xoshiro256 state words from the Generator (splitmix64 of one 64-bit draw; never all zero)."""
+    mask = (1 << 64) - 1
+    x = int(rng.integers(0, 2 ** 63)) | 1
+    words = []
+    for _ in range(4):
+        x = (x + 0x9E3779B97F4A7C15) & mask
+        z = x
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+        words.append(z ^ (z >> 31))
+    return np.array(words, dtype=np.uint64)

@@ -2,7 +2,8 @@
 formulation's step function calls (see the planner README, "write your own formulation").
 
 The generator is xoshiro256+ on a ``uint64[4]`` state array that the caller owns and that is updated in place; the
-planner seeds it from its NumPy Generator (`pomcp.seed_words`), so one planner seed gives one sequence of decisions.
+planner seeds it from its NumPy Generator (`generative.seed_words`), so one planner seed gives one sequence of
+decisions.
 
     from uav4pe_mission_planner.numba_random import uniform, categorical
 

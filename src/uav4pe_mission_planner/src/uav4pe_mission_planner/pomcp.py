@@ -32,7 +32,7 @@ from typing import Callable, Optional, Tuple
 
 import numpy as np
 
-from .generative import CompiledGenerativePOMDP
+from .generative import CompiledGenerativePOMDP, seed_words
 from .pomdp import POMDP, TabularPOMDP
 
 
@@ -111,20 +111,6 @@ def _rollout_matrix(model: POMDP, rollout_policy) -> np.ndarray:
     if matrix.shape != (n_s, n_a) or np.any(matrix < 0) or np.any(np.abs(matrix.sum(axis=1) - 1) > 1e-9):
         raise ValueError("rollout policy matrix must be (%d, %d) with rows summing to 1" % (n_s, n_a))
     return matrix
-
-
-def seed_words(rng: np.random.Generator) -> np.ndarray:
-    """Four xoshiro256 state words from the Generator (splitmix64 of one 64-bit draw; never all zero)."""
-    mask = (1 << 64) - 1
-    x = int(rng.integers(0, 2 ** 63)) | 1
-    words = []
-    for _ in range(4):
-        x = (x + 0x9E3779B97F4A7C15) & mask
-        z = x
-        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
-        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
-        words.append(z ^ (z >> 31))
-    return np.array(words, dtype=np.uint64)
 
 
 class POMCPPlanner:

@@ -12,20 +12,32 @@ one, and the planner's belief after an action is Table 2's row for that action.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
 import numpy as np
-from uav4pe_environments.vocabulary import ACTION_NAMES, FLIGHT_STATE_NAMES, Action, FlightState
+from uav4pe_environments.vocabulary import ACTION_NAMES, Action, FLIGHT_STATE_NAMES, FlightState
 
 from .formulation import Formulation
 from .pomdp import TabularPOMDP
 from .registry import FormulationPlugin
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .config import MissionConfig, Rewards
+__all__ = ["Action", "FlightState", "Rewards", "STATE_NAMES", "ACTION_NAMES", "OBSERVATION_NAMES",
+           "TABLE1_OBSERVATION", "TABLE2_TRANSITION", "reward_algorithm1", "build_uav4pe_pomdp",
+           "FORMULATION_PLUGIN"]
 
 STATE_NAMES = FLIGHT_STATE_NAMES
-OBSERVATION_NAMES = STATE_NAMES
+OBSERVATION_NAMES = FLIGHT_STATE_NAMES
+
+
+@dataclass(frozen=True)
+class Rewards:
+    """The six reward parameters of Algorithm 1."""
+    inspecting: float
+    exploring: float
+    landed: float
+    landing: float
+    hovering: float
+    illegal_move_penalty: float
 
 #: Table 1: observation probability of each (observed) state after action a_t; rows = actions, columns = states.
 TABLE1_OBSERVATION = np.array([
@@ -47,7 +59,7 @@ TABLE2_TRANSITION = np.array([
 ])
 
 
-def reward_algorithm1(state: int, action: int, rewards: "Rewards") -> float:
+def reward_algorithm1(state: int, action: int, rewards: Rewards) -> float:
     """Algorithm 1 of the paper: the reward is chosen by the current state.
 
     Landed: Stay on ground -> landed reward, Land -> landing reward. Algorithm 1 is silent for Landed with Hover,
@@ -70,7 +82,7 @@ def reward_algorithm1(state: int, action: int, rewards: "Rewards") -> float:
     return float(rewards.illegal_move_penalty)
 
 
-def build_uav4pe_pomdp(rewards: "Rewards", discount: float, name: str = "uav4pe") -> TabularPOMDP:
+def build_uav4pe_pomdp(rewards: Rewards, discount: float, name: str = "uav4pe") -> TabularPOMDP:
     """The tabular UAV4PE POMDP for one configuration's rewards and discount; b0 = Landed with certainty."""
     n = len(STATE_NAMES)
     T = np.broadcast_to(TABLE2_TRANSITION[None, :, :], (n, n, n)).copy()
@@ -82,9 +94,10 @@ def build_uav4pe_pomdp(rewards: "Rewards", discount: float, name: str = "uav4pe"
                         observation_names=OBSERVATION_NAMES, T=T, Z=Z, R=R, b0=b0, discount=discount)
 
 
-def _build_published(parameters, config: "MissionConfig") -> Formulation:
-    """The registered ``uav4pe`` formulation: the published model with the configuration's rewards and discount;
-    observation = the navigation's flight state, action = the navigation command of the same number."""
+def _build_published(parameters, config) -> Formulation:
+    """The registered ``uav4pe`` formulation: the published model with the rewards and discount of the
+    configuration (a ``config.MissionConfig``); observation = the navigation's flight state, action = the
+    navigation command of the same number."""
     model = build_uav4pe_pomdp(config.rewards, config.discount, name=config.name)
     return Formulation("uav4pe", model, source=config.source)
 

@@ -9,7 +9,9 @@ import math
 import pathlib
 from typing import Any, Dict, Optional
 
-from uav4pe_navigation.metrics import ACTION_LABELS, MissionResult
+from uav4pe_environments.vocabulary import ACTION_LABELS, N_ACTIONS
+
+from uav4pe_navigation.metrics import MissionResult
 from uav4pe_navigation.runlog import EventLog, write_json_atomic
 
 
@@ -44,8 +46,8 @@ class MissionRecorder:
         logged with it."""
         queries = int(info_field(info, "tree_queries", 0) or 0)
         self.tree_queries += queries
-        fields = dict(action=action, name=ACTION_LABELS[action] if 0 <= action < len(ACTION_LABELS) else None,
-                      observed_state=observed_state, tree_queries=queries,
+        name = ACTION_LABELS[action] if 0 <= action < N_ACTIONS else None
+        fields = dict(action=action, name=name, observed_state=observed_state, tree_queries=queries,
                       root_values=info_field(info, "root_values"), belief=info_field(info, "belief"))
         for key, value in (info_field(info, "log_fields", None) or {}).items():
             fields.setdefault(key, value)
