@@ -8,10 +8,11 @@ import subprocess
 import sys
 
 import pytest
+from uav4pe_environments import resources
 
 import uav4pe_mission_planner
 
-EXAMPLE = pathlib.Path(__file__).resolve().parents[1] / "examples" / "uav4pe_plugin_example"
+EXAMPLE = resources.find("uav4pe_mission_planner", "examples", "uav4pe_plugin_example")
 CONFIG = "src/uav4pe_plugin_example/example.yaml"
 
 USE_PLUGIN = """

@@ -104,9 +104,9 @@ def _run_sim_vision(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[D
 
 MODES: Dict[str, ModeSpec] = {
     'sim': ModeSpec('sim', 'simulation', 'uav4pe_experiments.campaign:_run_sim'),
-    'sim-vision': ModeSpec('sim-vision', 'simulation', 'uav4pe_experiments.campaign:_run_sim_vision'),
     'ros-sim': ModeSpec('ros-sim', 'simulation', 'uav4pe_experiments.sim_runner:run_ros_simulation'),
     'emulation': ModeSpec('emulation', 'emulation', 'uav4pe_experiments.emulation_runner:run_emulation'),
+    'sim-vision': ModeSpec('sim-vision', 'simulation', 'uav4pe_experiments.campaign:_run_sim_vision'),
 }
 
 

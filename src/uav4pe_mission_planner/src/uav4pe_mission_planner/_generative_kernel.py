@@ -18,7 +18,10 @@ observations would make the tabular kernel's ``child[h, a, o]`` table too big to
 A lookup walks the list (its length is the number of distinct observations seen after (h, a), usually short);
 BasicPOMCP keeps a dictionary for the same job. Semantics are those of the tabular kernel (pomcp.py lists them);
 the root state is drawn from the belief's support (`root_states`, cumulative weights `root_cum`), and rollouts
-take the sampled rewards of the step function.
+take the sampled rewards of the step function. The loop is the tabular kernel's with these differences; both
+share the UCB1 selection and the backup, but not the loop itself: the tabular kernel's rollouts read the expected
+reward R[s, a] and draw no observation, and keeping its loop as it is keeps the published planner's random
+stream, and so its decisions, exactly as before.
 """
 from __future__ import annotations
 

@@ -90,10 +90,7 @@ class UnweightedParticleFilter:
         self.depletions = 0
 
     def initial(self) -> ParticleBelief:
-        b0 = self.model.initial_belief()
-        cum = np.cumsum(b0)
-        draws = np.minimum(np.searchsorted(cum, self.rng.random(self.n_tries), side="right"), len(b0) - 1)
-        return ParticleBelief(draws.astype(np.int64))
+        return _draw_particles(self.model.initial_belief(), self.n_tries, self.rng)
 
     def update(self, belief: ParticleBelief, action: int, observation: int) -> ParticleBelief:
         particles = belief.particles
@@ -134,15 +131,20 @@ class UnweightedParticleFilter:
         return next_states[generated == observation].astype(np.int64), next_states.astype(np.int64)
 
 
+def _draw_particles(weights, count: int, rng: np.random.Generator) -> ParticleBelief:
+    """`count` particles drawn from the (not necessarily normalised) `weights` over the states."""
+    cum = np.cumsum(np.asarray(weights, dtype=np.float64))
+    draws = np.searchsorted(cum, cum[-1] * rng.random(count), side="right")
+    return ParticleBelief(np.minimum(draws, len(cum) - 1).astype(np.int64))
+
+
 def _recovered(recover, action: int, observation: int, count: int, rng: np.random.Generator):
     """`count` particles drawn from the belief a formulation's ``recover(action, observation)`` gives, or None
     when there is no such function or it allows no state."""
     weights = None if recover is None else recover(int(action), int(observation))
     if weights is None or not np.sum(weights) > 0:
         return None
-    cum = np.cumsum(np.asarray(weights, dtype=np.float64))
-    draws = np.searchsorted(cum, cum[-1] * rng.random(count), side="right")
-    return ParticleBelief(np.minimum(draws, len(cum) - 1).astype(np.int64))
+    return _draw_particles(weights, count, rng)
 
 
 class CompiledParticleFilter:
@@ -166,10 +168,7 @@ class CompiledParticleFilter:
         self._predicted = np.zeros(self.n_tries, dtype=np.int64)
 
     def initial(self) -> ParticleBelief:
-        b0 = self.model.initial_belief()
-        cum = np.cumsum(b0)
-        draws = np.minimum(np.searchsorted(cum, self.rng.random(self.n_tries), side="right"), len(b0) - 1)
-        return ParticleBelief(draws.astype(np.int64))
+        return _draw_particles(self.model.initial_belief(), self.n_tries, self.rng)
 
     def update(self, belief: ParticleBelief, action: int, observation: int) -> ParticleBelief:
         m = self.model
