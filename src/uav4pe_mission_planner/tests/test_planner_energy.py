@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from uav4pe_mission_planner.config import ConfigError, load_config
-from uav4pe_mission_planner.energy import EnergyParameters, decode, encode, encode_observation, energy_step
+from uav4pe_mission_planner.energy import decode, encode, encode_observation, energy_step
 from uav4pe_mission_planner.formulation import NavigationReport
 from uav4pe_mission_planner.generative import CompiledGenerativePOMDP
 from uav4pe_mission_planner.policy import POMCPPolicy, make_policy

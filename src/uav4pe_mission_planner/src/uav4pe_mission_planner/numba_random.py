@@ -55,10 +55,3 @@ def categorical(cum, u):
     while i < last and u >= cum[i]:
         i += 1
     return i
-
-
-@njit(cache=True, inline="always")
-def bernoulli(p, rng_state):
-    """True with probability `p`."""
-    return uniform(rng_state) < p
-

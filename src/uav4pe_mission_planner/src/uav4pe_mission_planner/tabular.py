@@ -41,7 +41,7 @@ not sum to 1, a missing row, a rule that cannot match) is an error naming the fi
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 from uav4pe_environments.vocabulary import ACTION_KEYS, ACTION_NAMES, FLIGHT_STATE_NAMES, Surface
