@@ -1,7 +1,9 @@
 """Workspace-wide pytest fixtures: a private ROS master on a free port, a rospy node in the test process, and a
-process spawner that never leaves a process behind; and the Hypothesis profiles.
+process spawner that never leaves a process behind.
 
 Each test session starts its own master (never the fixed 11311), so two test runs can share the machine.
+Hypothesis tests that do not set their own example count follow the profile named by HYPOTHESIS_PROFILE:
+'quick' (the default, for the test command) or 'deep' (HYPOTHESIS_PROFILE=deep ./test.sh ...).
 """
 import os
 import signal
@@ -11,12 +13,11 @@ import time
 
 import pytest
 from hypothesis import settings
+
 from uav4pe_environments.processes import stop_group
 
-# Hypothesis example counts: "quick" by default, HYPOTHESIS_PROFILE=deep for a longer search (tests that set
-# max_examples themselves keep their own count).
-settings.register_profile("quick", max_examples=25, deadline=None)
-settings.register_profile("deep", max_examples=500, deadline=None)
+settings.register_profile("quick", max_examples=60, deadline=None)
+settings.register_profile("deep", max_examples=2000, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "quick"))
 
 
