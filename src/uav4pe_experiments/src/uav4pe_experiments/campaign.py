@@ -28,7 +28,8 @@ Guarantees:
   after its worker died) writes identical bytes to the same file.
 * **Flat memory**: runs are generated lazily and submitted through a bounded window; only counters are kept.
 
-Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``ros-sim`` (the ROS
+Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``sim-vision`` (the same with
+the emulated camera and the vision detector in the loop), ``ros-sim`` (the ROS
 nodes with the uavasr-style emulator, ``uav4pe_experiments.sim_runner``) and ``emulation`` (the ROS nodes with the
 PX4-behaving emulator over MAVLink, ``uav4pe_experiments.emulation_runner``).
 """
@@ -81,6 +82,7 @@ class ModeSpec:
     experiment_type: str  # the data/<type>/ folder and the CSV's type column
     runner: Union[Callable[..., Tuple[Dict[str, Any], Path]], str, None]
     unavailable: str = ''  # why the mode cannot run yet (shown as the error)
+    vision: bool = False   # the mode always runs the camera and the vision detector (recorded as the runs' vision)
 
     def resolve(self) -> Callable[..., Tuple[Dict[str, Any], Path]]:
         if not isinstance(self.runner, str):
@@ -92,21 +94,29 @@ class ModeSpec:
             raise CampaignError(f'mode {self.name}: cannot load its runner {self.runner}: {exc}')
 
 
-def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
+def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path, vision: bool = False) -> Tuple[Dict[str, Any], Path]:
     """Headless lock-step mission simulation (uav4pe_experiments.simulator) with the configuration's policy."""
     from uav4pe_mission_planner.policy import make_policy
 
     from uav4pe_experiments import simulator
     result = simulator.run_mission(conf=spec.conf, map_name=grid_map, seed=spec.seed, out_dir=workdir,
                                    max_run_time_s=spec.max_run_time_s, policy=make_policy(config, spec.seed),
-                                   run_name='run', navigation=_navigation_settings(spec), vision=spec.vision)
+                                   run_name='run', navigation=_navigation_settings(spec),
+                                   vision=vision or spec.vision)
     return result.to_record(), workdir / str(result.eventLog)
+
+
+def _run_sim_vision(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
+    """The headless simulation with the emulated camera and the vision detector in the loop (the camera finds
+    the target; ``uav4pe-sim --vision``)."""
+    return _run_sim(spec, config, grid_map, workdir, vision=True)
 
 
 MODES: Dict[str, ModeSpec] = {
     'sim': ModeSpec('sim', 'simulation', 'uav4pe_experiments.campaign:_run_sim'),
     'ros-sim': ModeSpec('ros-sim', 'simulation', 'uav4pe_experiments.sim_runner:run_ros_simulation'),
     'emulation': ModeSpec('emulation', 'emulation', 'uav4pe_experiments.emulation_runner:run_emulation'),
+    'sim-vision': ModeSpec('sim-vision', 'simulation', 'uav4pe_experiments.campaign:_run_sim_vision', vision=True),
 }
 
 
@@ -505,7 +515,7 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
         write_bytes(out / navigation_copy, navigation_file.read_bytes())
     manifest = Manifest(stamp_time.isoformat(timespec='seconds'), mode, mode_info.experiment_type, int(base_seed),
                         int(runs), map_names, entries, manifest_path, navigation_name, navigation_copy,
-                        bool(vision), map_files, map_sources)
+                        bool(vision or mode_info.vision), map_files, map_sources)
     write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
     return manifest
 

@@ -311,12 +311,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--maps', nargs='+', default=['all'], help="map names, .map files or 'all' (default: the four "
                    "published maps)")
     p.add_argument('--runs', type=int, default=12, help='repetitions per configuration and map (default 12)')
-    p.add_argument('--mode', default='sim', help='sim (headless simulator, default), ros-sim or emulation')
+    p.add_argument('--mode', default='sim', help='sim (headless simulator, default), sim-vision (headless, camera '
+                   'and vision detector in the loop: sim with --vision), ros-sim or emulation')
     p.add_argument('--navigation', default='navigation', metavar='PRESET|FILE',
                    help='navigation settings: a preset (navigation, the default; navigation_as_run, the 2022 '
                         'behaviour) or a YAML file')
-    p.add_argument('--vision', action='store_true', help='the camera and the vision detector find the target '
-                   '(default: reaching the target cell finds it)')
+    p.add_argument('--vision', action='store_true', help='the camera and the vision detector find the target, in '
+                   'any mode (default: reaching the target cell finds it)')
     p.add_argument('--max-run-time', type=float, metavar='S',
                    help="seconds of mission time per run (default: each configuration's longest max_run_time_s)")
     p.add_argument('--seed', type=int, default=0, help='base seed; run seeds derive from (seed, conf, map, run)')

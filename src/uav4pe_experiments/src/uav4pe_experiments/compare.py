@@ -37,7 +37,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from uav4pe_experiments import analyze, report
+from uav4pe_experiments import analyze, mission_success, report
 from uav4pe_experiments.errors import InputError
 from uav4pe_experiments.files import write_text
 
@@ -82,15 +82,11 @@ class Side:
 # ------------------------------------------------------------------------------------------------ statistics
 
 def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> Tuple[float, float]:
-    """Wilson score interval of a binomial proportion (NaN for n = 0)."""
+    """Wilson score interval of a binomial proportion (``mission_success.wilson_interval``); NaN for n = 0, where
+    a study has nothing to show."""
     if n <= 0:
         return (math.nan, math.nan)
-    z = stats.norm.ppf(0.5 + confidence / 2)
-    p = successes / n
-    denominator = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denominator
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denominator
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    return mission_success.wilson_interval(successes, n, float(stats.norm.ppf(0.5 + confidence / 2)))
 
 
 def mean_interval(values: Sequence[float], confidence: float = CONFIDENCE) -> Tuple[float, float]:
@@ -105,9 +101,11 @@ def mean_interval(values: Sequence[float], confidence: float = CONFIDENCE) -> Tu
 
 
 def fisher_test(k1: int, n1: int, k2: int, n2: int) -> Tuple[float, float]:
-    """(odds ratio, two-sided p) of Fisher's exact test on two proportions."""
-    result = stats.fisher_exact([[k1, n1 - k1], [k2, n2 - k2]], alternative='two-sided')
-    return float(result[0]), float(result[1])
+    """(sample odds ratio, two-sided p of Fisher's exact test, ``mission_success.fisher_exact_p``) of two
+    proportions; the odds ratio is inf or NaN where a cell of the 2x2 table is 0."""
+    with np.errstate(divide='ignore', invalid='ignore'):
+        odds = np.float64(k1 * (n2 - k2)) / np.float64((n1 - k1) * k2)
+    return float(odds), mission_success.fisher_exact_p(k1, n1, k2, n2)
 
 
 def mann_whitney_test(a: Sequence[float], b: Sequence[float]) -> Tuple[float, float]:

@@ -10,7 +10,7 @@ Inputs are what every harness writes (``uav4pe_navigation.recorder``): ``<run>.r
 the battery come from the log's ``track`` events; a log without them (older runs) still gives a picture, the path
 through the centres of the cells reached and the battery at the events that report it, and says so.
 
-    plot_run("sim_runs/conf7.1_map-16A_seed0.result.json")          # -> ...seed0.plot.png beside it
+    plot_run("sim_runs/conf7.1_map-16A_seed0.result.json")          # -> conf7.1_map-16A_seed0.plot.png beside it
     uav4pe-sim --plot                                               # the same, right after the run
 """
 from __future__ import annotations

@@ -17,10 +17,13 @@ from dataclasses import dataclass
 import numpy as np
 from uav4pe_environments.vocabulary import ACTION_NAMES, Action, FLIGHT_STATE_NAMES, FlightState
 
+from .formulation import Formulation
 from .pomdp import TabularPOMDP
+from .registry import FormulationPlugin
 
 __all__ = ["Action", "FlightState", "Rewards", "STATE_NAMES", "ACTION_NAMES", "OBSERVATION_NAMES",
-           "TABLE1_OBSERVATION", "TABLE2_TRANSITION", "reward_algorithm1", "build_uav4pe_pomdp"]
+           "TABLE1_OBSERVATION", "TABLE2_TRANSITION", "reward_algorithm1", "build_uav4pe_pomdp",
+           "FORMULATION_PLUGIN"]
 
 STATE_NAMES = FLIGHT_STATE_NAMES
 OBSERVATION_NAMES = FLIGHT_STATE_NAMES
@@ -89,3 +92,16 @@ def build_uav4pe_pomdp(rewards: Rewards, discount: float, name: str = "uav4pe") 
     b0[FlightState.LANDED] = 1.0
     return TabularPOMDP(name=name, state_names=STATE_NAMES, action_names=ACTION_NAMES,
                         observation_names=OBSERVATION_NAMES, T=T, Z=Z, R=R, b0=b0, discount=discount)
+
+
+def _build_published(parameters, config) -> Formulation:
+    """The registered ``uav4pe`` formulation: the published model with the rewards and discount of the
+    configuration (a ``config.MissionConfig``); observation = the navigation's flight state, action = the
+    navigation command of the same number."""
+    model = build_uav4pe_pomdp(config.rewards, config.discount, name=config.name)
+    return Formulation("uav4pe", model, source=config.source)
+
+
+FORMULATION_PLUGIN = FormulationPlugin(
+    name="uav4pe", build=_build_published,
+    description="the UAV4PE formulation as published (Tables 1 and 2, Algorithm 1); rewards from rewards:")

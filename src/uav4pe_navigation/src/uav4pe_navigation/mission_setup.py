@@ -13,7 +13,7 @@ import os
 from typing import Any, Optional, Union
 
 from uav4pe_environments.maps import GridMap, load_map
-from uav4pe_mission_planner.config import load_config
+from uav4pe_mission_planner.config import MissionConfig, load_config
 
 from uav4pe_navigation.config import NavigationConfig, load_navigation_config
 
@@ -78,13 +78,14 @@ class MissionSetup:
         return None if self.config is None else int(self.config.n_steps)
 
 
-def load_mission_setup(conf: Union[str, os.PathLike] = "conf7.1", map_name: Union[str, GridMap] = "map-16A",
+def load_mission_setup(conf: Union[str, os.PathLike, MissionConfig] = "conf7.1", map_name: Union[str, GridMap] = "map-16A",
                        seed: int = 0, max_run_time_s: Optional[float] = None,
                        navigation: Union[str, os.PathLike, NavigationConfig] = "navigation",
                        target_detection: str = "", with_planner_config: bool = True) -> MissionSetup:
     """Load and check everything a mission needs.
 
-    ``max_run_time_s`` None takes the configuration's run length. ``target_detection`` ("" = the settings' value)
+    ``conf`` is a configuration name or file, or a loaded ``MissionConfig``. ``max_run_time_s`` None takes the
+    configuration's run length. ``target_detection`` ("" = the settings' value)
     overrides the navigation settings' ``target_detection``. With ``with_planner_config`` false (a harness that
     brings its own policy) ``conf`` is only a name and ``max_run_time_s`` is required.
     """
@@ -108,7 +109,7 @@ def load_mission_setup(conf: Union[str, os.PathLike] = "conf7.1", map_name: Unio
     config = None
     conf_name = str(conf)
     if with_planner_config:
-        config = load_config(conf)
+        config = conf if isinstance(conf, MissionConfig) else load_config(conf)
         conf_name = config.name
         if max_run_time_s is None:
             max_run_time_s = default_max_run_time(config)
