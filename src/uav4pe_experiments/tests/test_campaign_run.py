@@ -119,6 +119,7 @@ def test_modes_are_a_dispatch_table(tmp_path):
     ({'maps': ['map-99']}, "unknown map 'map-99'"),
     ({'runs': 0}, '--runs must be at least 1'),
     ({'confs': ['conf7.1', 'conf7.1']}, 'configuration names repeat'),
+    ({'navigation': 'navigation_fast'}, "--navigation: unknown navigation settings 'navigation_fast'"),
 ])
 def test_bad_names_fail_before_anything_is_written(tmp_path, overrides, message):
     with pytest.raises(CampaignError, match=message):
@@ -269,3 +270,26 @@ def test_ros_sim_mode_runs_the_same_missions_as_sim(tmp_path):
                     'actionSequence'):
             assert ros[key] == headless[key], key
     assert rows['sim'][0]['actionSequence'] != rows['sim'][1]['actionSequence'], "the two seeds should differ"
+
+
+def test_a_campaign_runs_with_the_navigation_preset_it_records(tmp_path, capsys):
+    out = tmp_path / 'data'
+    assert cli.main(['run', '--conf', 'conf0', '--maps', 'map-16A', '--runs', '1', '--workers', '1', '--quiet',
+                     '--max-run-time', '60', '--navigation', 'navigation_as_run', '--out', str(out)]) == 0
+    assert 'navigation navigation_as_run' in capsys.readouterr().err
+    manifest = campaign.load_manifest(out)
+    assert manifest.navigation == 'navigation_as_run'
+    copy = out / manifest.confs[0].navigation_copy
+    assert copy.name == 'navigation-settings.yaml' and 'execution: as_run' in copy.read_text()
+    (spec,) = list(manifest.specs())
+    assert spec.navigation == 'navigation_as_run' and spec.navigation_config().execution == 'as_run'
+    (document,) = _results(out).values()
+    mission = document['mission']
+    assert mission['navigationSettings'] == 'navigation_as_run' and mission['strategy'] == 'as_run'
+    assert mission['batteryModel'] == 'constant' and document['run']['navigation'] == 'navigation_as_run'
+    # the default is the published behaviour, and a resumed campaign keeps what it was planned with
+    default = _plan(tmp_path / 'default')
+    assert default.navigation == 'navigation' and 'strategy: paper' in (
+        tmp_path / 'default' / default.confs[0].navigation_copy).read_text()
+    assert cli.main(['run', '--resume', '--out', str(out), '--navigation', 'navigation']) == cli.EXIT_BAD_INPUT
+    assert 'do not give --conf or --navigation' in capsys.readouterr().err

@@ -138,3 +138,18 @@ def test_planner_step_limit_and_default_run_time(monkeypatch):
     result = simulator.run_mission("tiny", "map-16A", 0)
     assert result.maxRunTime_s == 60.0 and result.missionTime_s == 60.0
     assert result.actionSequence == [1, 1, 1]
+
+
+def test_command_timing_puts_the_first_command_late_and_the_rest_on_the_planners_grid():
+    import dataclasses
+
+    from uav4pe_navigation.config import CommandTiming, load_navigation_config
+    as_run = load_navigation_config("navigation_as_run")
+    result = run_mission("conf0", "map-16A", 0, policy=ConstantPolicy(1), max_run_time_s=60, navigation=as_run)
+    times = [e["t"] for e in result.events if e["event"] == "command"]
+    start, delay = as_run.command_timing.start_s, as_run.command_timing.first_delay_s
+    assert times == pytest.approx([start + delay] + [start + 10.0 * k for k in range(1, len(times))])
+    assert times[-1] < 60 <= times[-1] + 10
+    with pytest.raises(SimulationError, match="first_delay_s .* must be shorter than the decision period"):
+        run_mission("conf0", "map-16A", 0, policy=ConstantPolicy(1), max_run_time_s=60,
+                    navigation=dataclasses.replace(as_run, command_timing=CommandTiming(0.0, 10.0)))

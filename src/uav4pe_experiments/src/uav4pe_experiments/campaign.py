@@ -4,6 +4,7 @@ Layout (as the original's ``run_experiment.py``)::
 
     <out>/<type>/<conf>/Exp-<yy-mm-ddTHH-MM-SS>/
         <conf>.yaml                          copy of the configuration the runs used
+        navigation-settings.yaml             copy of the navigation settings preset (``--navigation``)
         times.txt                            start, end, duration and maxRunTime (written when complete)
         <map>/<map>_logRun_N<k>_.jsonl       each run's event log
         <map>/<map>_logRun_N<k>_result.json  each run's result (with the results-CSV row under "csv_row")
@@ -48,6 +49,7 @@ from uav4pe_experiments.extract import ACTION_PREFIXES, RESULT_SUFFIX
 from uav4pe_experiments.files import write_bytes
 
 MANIFEST_FORMAT = 'uav4pe-experiments/campaign/1'
+DEFAULT_NAVIGATION = 'navigation'
 RESULT_FORMAT = 'uav4pe-experiments/run-result/1'
 LOG_SUFFIX = '_.jsonl'
 
@@ -91,8 +93,10 @@ def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str
     from uav4pe_experiments import simulator
     result = simulator.run_mission(conf=spec.conf, map_name=grid_map, seed=spec.seed, out_dir=workdir,
                                    max_run_time_s=spec.max_run_time_s, policy=make_policy(config, spec.seed),
-                                   run_name='run')
-    return result.to_record(), workdir / str(result.eventLog)
+                                   run_name='run', navigation=spec.navigation_config())
+    record = result.to_record()
+    record['navigationSettings'] = spec.navigation  # the preset's name, not "custom" (it travelled as text)
+    return record, workdir / str(result.eventLog)
 
 
 MODES: Dict[str, ModeSpec] = {
@@ -140,6 +144,12 @@ class RunSpec:
     seed: int
     max_run_time_s: float
     exp_dir: str  # relative to the campaign output root: <type>/<conf>/Exp-<stamp>
+    navigation: str = DEFAULT_NAVIGATION  # the navigation settings preset's name (or file) as given
+    navigation_text: str = ''             # its YAML (the copy in the Exp folder); '' = the shipped default
+
+    def navigation_config(self):
+        """The navigation settings the run uses (parsed from the text that travelled with the spec)."""
+        return _navigation_from_text(self.navigation_text, self.navigation)
 
     @property
     def key(self) -> str:
@@ -158,6 +168,7 @@ class RunSpec:
     def describe(self) -> Dict[str, Any]:
         fields = dataclasses.asdict(self)
         del fields['config_text']
+        del fields['navigation_text']
         return fields
 
 
@@ -169,6 +180,15 @@ class RunPayload:
     result_json: str
     log_zlib: bytes
     success: bool
+
+
+@functools.lru_cache(maxsize=16)
+def _navigation_from_text(text: str, name: str):
+    from uav4pe_navigation.config import load_navigation_config, parse_navigation_config
+    if not text:
+        return load_navigation_config(name)
+    import yaml
+    return parse_navigation_config(yaml.safe_load(text), name)
 
 
 @functools.lru_cache(maxsize=64)
@@ -259,6 +279,7 @@ class ConfEntry:
     exp_dir: str         # relative: <type>/<conf>/Exp-<stamp>
     max_run_time_s: float
     seed_name: str = ''  # name the run seeds derive from (default: the configuration name)
+    navigation_copy: str = ''  # relative path of the navigation settings copy ('' = the shipped default preset)
 
 
 @dataclass
@@ -272,6 +293,7 @@ class Manifest:
     runs: int
     maps: List[str]
     confs: List[ConfEntry]
+    navigation: str = DEFAULT_NAVIGATION  # the navigation settings preset (name or file) every run uses
     path: Path = dataclasses.field(default=Path(), compare=False)
 
     @property
@@ -296,12 +318,19 @@ class Manifest:
                 text = copy_path.read_text(encoding='utf-8')
             except OSError as exc:
                 raise CampaignError(f'{copy_path}: configuration copy unreadable: {exc.strerror}')
+            navigation_text = ''
+            if conf.navigation_copy:
+                nav_path = self.root / conf.navigation_copy
+                try:
+                    navigation_text = nav_path.read_text(encoding='utf-8')
+                except OSError as exc:
+                    raise CampaignError(f'{nav_path}: navigation settings copy unreadable: {exc.strerror}')
             for run_index in range(self.runs):
                 for map_name in self.maps:
                     yield RunSpec(self.mode, self.experiment_type, conf.name, text, copy_path.suffix, map_name,
                                   run_index,
                                   derive_seed(self.base_seed, conf.seed_name or conf.name, map_name, run_index),
-                                  conf.max_run_time_s, conf.exp_dir)
+                                  conf.max_run_time_s, conf.exp_dir, self.navigation, navigation_text)
 
 
 def load_manifest(path: Path) -> Manifest:
@@ -322,7 +351,8 @@ def load_manifest(path: Path) -> Manifest:
     try:
         confs = [ConfEntry(**entry) for entry in data['confs']]
         return Manifest(data['created'], data['mode'], data['experiment_type'], int(data['base_seed']),
-                        int(data['runs']), list(data['maps']), confs, path)
+                        int(data['runs']), list(data['maps']), confs, str(data.get('navigation', DEFAULT_NAVIGATION)),
+                        path)
     except (KeyError, TypeError) as exc:
         raise CampaignError(f'{path}: campaign manifest lacks or mistypes key {exc}')
 
@@ -368,14 +398,30 @@ def shipped_conf_names() -> List[str]:
     return [p.stem for p in shipped_config_paths()]
 
 
+def resolve_navigation(name_or_path: str) -> Path:
+    """The YAML file of a navigation settings preset name (shipped) or file, checked by loading it."""
+    from uav4pe_navigation.config import ConfigError, config_dir, load_navigation_config
+    try:
+        load_navigation_config(name_or_path)
+    except ConfigError as exc:
+        raise CampaignError(f'--navigation: {exc}')
+    path = Path(name_or_path)
+    return path if path.is_file() and path.suffix in ('.yaml', '.yml') else config_dir() / f'{name_or_path}.yaml'
+
+
 def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: int, mode: str, base_seed: int,
-                  max_run_time_s: Optional[float], now: datetime.datetime, seed_name: str = '') -> Manifest:
+                  max_run_time_s: Optional[float], now: datetime.datetime, seed_name: str = '',
+                  navigation: str = DEFAULT_NAVIGATION) -> Manifest:
     """Validate everything, create the Exp folders with the configuration copies, write the manifest.
 
     ``seed_name`` replaces the configuration name in the seed derivation (a search gives every trial the same
-    seeds so that trials differ only by their parameters).
+    seeds so that trials differ only by their parameters). ``navigation`` is the navigation settings preset (a
+    shipped name such as ``navigation_as_run``, or a YAML file): recorded in the manifest, copied into every Exp
+    folder and sent with every run.
     """
     mode_info = mode_spec(mode)
+    navigation = str(navigation)
+    nav_source = resolve_navigation(navigation)
     if runs < 1:
         raise CampaignError(f'--runs must be at least 1, got {runs}')
     if max_run_time_s is not None and not max_run_time_s > 0:
@@ -402,12 +448,14 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
     for config, source in loaded:
         exp_dir = f'{mode_info.experiment_type}/{config.name}/Exp-{stamp}'
         copy = f'{exp_dir}/{config.name}{source.suffix}'
+        nav_copy = f'{exp_dir}/navigation-settings{nav_source.suffix}'
         (out / exp_dir).mkdir(parents=True, exist_ok=False)
         shutil.copyfile(source, out / copy)
+        shutil.copyfile(nav_source, out / nav_copy)
         run_time = max_run_time_s if max_run_time_s is not None else max(config.max_run_time_s)
-        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name))
+        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name, nav_copy))
     manifest = Manifest(stamp_time.isoformat(timespec='seconds'), mode, mode_info.experiment_type, int(base_seed),
-                        int(runs), map_names, entries, manifest_path)
+                        int(runs), map_names, entries, navigation, manifest_path)
     write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
     return manifest
 

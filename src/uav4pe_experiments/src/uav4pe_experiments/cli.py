@@ -4,6 +4,7 @@ Subcommands (``uav4pe-experiments <cmd> --help`` for the options):
 
 * ``run``      configurations x maps x runs on a local process pool or a Dask cluster, resumable;
 * ``extract``  the paper's results CSV from our data folders, or with ``--legacy`` from the 2022 navigation logs;
+* ``replay``   the 2022 runs replayed command by command from their navigation logs, compared with the logs;
 * ``analyze``  the paper's Tables 4, 5 and A3, success rates, Figures 15 to 19 and a Markdown report;
 * ``compare``  a new campaign side by side with the 2022 data;
 * ``search``   Optuna search over rewards and discount, writing the best configuration as YAML.
@@ -72,8 +73,9 @@ def progress_printer(quiet: bool, description: str):
 def cmd_run(args: argparse.Namespace) -> int:
     from uav4pe_experiments import campaign
     if args.resume is not None:
-        if args.conf:
-            raise UsageError('run: --resume continues a campaign as planned; do not give --conf with it')
+        if args.conf or args.navigation:
+            raise UsageError('run: --resume continues a campaign as planned; do not give --conf or --navigation '
+                             'with it')
         manifest = campaign.load_manifest(Path(args.resume) if args.resume else Path(args.out))
         campaign.mode_spec(manifest.mode)
         backend = make_backend(args.workers, args.scheduler)
@@ -84,12 +86,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         backend = make_backend(args.workers, args.scheduler)  # before any folder is made: a bad address leaves none
         try:
             manifest = campaign.plan_campaign(Path(args.out), args.conf, args.maps, args.runs, args.mode,
-                                              args.seed, args.max_run_time, datetime.datetime.now())
+                                              args.seed, args.max_run_time, datetime.datetime.now(),
+                                              navigation=args.navigation or campaign.DEFAULT_NAVIGATION)
         except BaseException:
             backend.close(cancel=True)
             raise
     print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
-          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}',
+          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}, '
+          f'navigation {manifest.navigation}',
           file=sys.stderr)
     update, close = progress_printer(args.quiet, 'runs')
     try:
@@ -180,6 +184,56 @@ def _extract_legacy(args: argparse.Namespace) -> int:
     return 0
 
 
+# ------------------------------------------------------------------------------------------------ replay
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from uav4pe_experiments import navlog, replay
+    logs = args.logs or [str(paths.legacy_archive())]
+    out = Path(args.out) if args.out else Path(f'replay-{_timestamp()}')
+    navigation = args.navigation or 'navigation_as_run'
+    from uav4pe_navigation.config import ConfigError, load_navigation_config
+    try:
+        load_navigation_config(navigation)
+    except ConfigError as exc:
+        raise UsageError(f'--navigation: {exc}')
+
+    def sources():
+        return navlog.iter_log_sources(logs, args.select)
+
+    first = sources()
+    next_source = next(first, None)  # a missing path or unreadable archive fails here, before any output
+    if next_source is None:
+        raise UsageError(f'replay: no navigation logs in {", ".join(logs)}'
+                         + (f' matching {args.select!r}' if args.select else ''))
+
+    def first_pass():
+        yield next_source
+        yield from first
+
+    with tqdm(desc='reading logs', unit=' logs', file=sys.stderr, disable=args.quiet, leave=False) as reading, \
+            tqdm(desc='replaying', unit=' runs', file=sys.stderr, disable=args.quiet, leave=False) as replaying:
+        def on_run(comparison) -> None:
+            replaying.update()
+            if args.verbose:
+                d = comparison.divergence
+                tqdm.write(f'{comparison.source}: every command {comparison.every_command_within}, final '
+                           f'{comparison.logged_final} vs {comparison.replayed_final} cells'
+                           + ('' if d is None else f', first divergence at command {d.command} ({d.what})'),
+                           file=sys.stderr)
+        summary = replay.replay_logs(first_pass(), out, navigation, on_skip=lambda line: tqdm.write(
+            f'skipped: {line}', file=sys.stderr), on_run=on_run, on_read=lambda name: reading.update(),
+            sources_again=sources)
+    for key, counts in summary.groups(('type',)) + summary.groups(('type', 'conf')):
+        print(f'{"/".join(key)}: {counts["runs"]} runs, every command within one cell {counts["every_command_within"]}'
+              f' ({counts["every_command_within_pct"]:.0f} %), final within one cell {counts["final_within"]} '
+              f'({counts["final_within_pct"]:.0f} %)')
+    print(f'{len(summary.comparisons)} runs replayed, {len(summary.skipped)} logs skipped; per-run comparisons and '
+          f'the summary (summary.md, summary.json) in {out}')
+    return EXIT_BAD_INPUT if summary.skipped else 0
+
+
 # ------------------------------------------------------------------------------------------------ analyze
 
 def _load_tables(inputs: Sequence[str]):
@@ -242,6 +296,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--max-run-time', type=float, metavar='S',
                    help="seconds of mission time per run (default: each configuration's longest max_run_time_s)")
     p.add_argument('--seed', type=int, default=0, help='base seed; run seeds derive from (seed, conf, map, run)')
+    p.add_argument('--navigation', metavar='PRESET|FILE',
+                   help='navigation settings: a shipped preset (navigation, the default: the published behaviour; '
+                        'navigation_as_run: the 2022 runs) or a YAML file; recorded in the manifest')
     p.add_argument('--workers', type=int, help='local worker processes (default: the number of CPUs)')
     p.add_argument('--scheduler', metavar='tcp://HOST:PORT', help='run on this Dask distributed scheduler')
     p.add_argument('--out', default='data', help='data root (default ./data): <out>/<type>/<conf>/Exp-<time>/')
@@ -262,6 +319,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--verbose', action='store_true', help='list every warning and every differing row')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
     p.set_defaults(func=cmd_extract)
+
+    p = sub.add_parser('replay', help='replay 2022 runs command by command from their navigation logs and '
+                                      'compare with the logs')
+    p.add_argument('logs', nargs='*', metavar='LOG', help='navigation logs (.txt, .txt.gz), folders of them, or the '
+                   '2022 archive (.tar.gz; the default: the archive beside the workspace)')
+    p.add_argument('--select', metavar='GLOB', help="only logs whose name matches (e.g. '*simulation/conf7.1/*')")
+    p.add_argument('--navigation', metavar='PRESET|FILE',
+                   help='navigation settings to replay with (default navigation_as_run, the 2022 behaviour)')
+    p.add_argument('--out', help='output folder (default replay-<time stamp>): runs/<...>.json per run, summary.md '
+                                 'and summary.json')
+    p.add_argument('--verbose', action='store_true', help='one line per replayed run')
+    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser('analyze', help="the paper's tables, figures and a Markdown report")
     p.add_argument('inputs', nargs='*', help='results CSVs or campaign data folders (default: the 2022 CSVs)')

@@ -74,6 +74,10 @@ def run_launch(spec, grid_map, workdir, launch_file: str, extra_args: Iterable[s
     args = ["roslaunch", "uav4pe_navigation", launch_file, "conf:=%s" % conf_path,
             "map:=%s" % getattr(grid_map, "name", spec.map_name), "seed:=%d" % (int(spec.seed) % SEED_MODULUS),
             "max_run_time:=%s" % float(spec.max_run_time_s), "out:=%s" % workdir, "run_name:=run"]
+    if getattr(spec, "navigation_text", ""):  # the campaign's navigation settings, as the Exp folder's copy
+        nav_path = workdir / "navigation-settings.yaml"
+        nav_path.write_text(spec.navigation_text, encoding="utf-8")
+        args.append("navigation:=%s" % nav_path)
     args += list(extra_args)
     try:
         with open(log_path, "a") as log:

@@ -43,6 +43,12 @@ def bundled_legacy_dir() -> Path:
     return resources.find(PACKAGE, 'data', 'uav4pe-2022')
 
 
+def navigation_log_sample_dir() -> Path:
+    """A few 2022 navigation logs per mode (gzip-compressed, in the archive's ``<type>/<conf>/<Exp>/<map>/`` tree):
+    the replay test's input (``data/uav4pe-2022/navigation-log-sample``)."""
+    return resources.find(PACKAGE, 'data', 'uav4pe-2022', 'navigation-log-sample')
+
+
 def legacy_data_dir() -> Path:
     """The original 2022 data set: ``$UAV4PE_LEGACY_DATA``, else ``shared/data/uav4pe-2022`` beside the workspace
     when it is there (it adds the navigation-log archive), else the package's copy."""

@@ -23,7 +23,7 @@ from uav4pe_environments.maps import GridMap
 from uav4pe_environments.vehicle import EmulatedVehicle
 from uav4pe_mission_planner.policy import make_policy
 from uav4pe_navigation.config import NavigationConfig
-from uav4pe_navigation.executor import ActionExecutor
+from uav4pe_navigation.as_run_executor import make_executor
 from uav4pe_navigation.metrics import MissionResult
 from uav4pe_navigation.mission import LoopSettings, MissionLoop, PolicyDecisions, VisionObservation
 from uav4pe_navigation.mission_setup import MissionSetupError, load_mission_setup
@@ -61,7 +61,12 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         from uav4pe_vision.in_the_loop import VisionInTheLoop
         vision = VisionInTheLoop(grid_map, seed=seed)  # its default camera rate, as simulation.launch
     rate = getattr(vision, "rate_hz", None) if with_vision else None
-    settings = LoopSettings(planning_period_s=decision_period_s, vision_rate_hz=0.0 if rate is None else float(rate))
+    command_timing = nav_config.command_timing
+    if not command_timing.first_delay_s < decision_period_s:
+        raise SimulationError("command_timing.first_delay_s (%g s) must be shorter than the decision period (%g s)"
+                              % (command_timing.first_delay_s, decision_period_s))
+    settings = LoopSettings(planning_period_s=decision_period_s, first_decision_s=command_timing.start_s,
+                            vision_rate_hz=0.0 if rate is None else float(rate))
     if policy is None:
         policy = make_policy(setup.config, seed)
 
@@ -69,9 +74,11 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
                                nav_config.battery.model, setup.navigation_name, decision_period_s)
     x0, y0 = cell_to_world(*grid_map.start_cell, cell_size_m=grid_map.cell_size_m, origin_cell=grid_map.start_cell)
     vehicle = EmulatedVehicle(nav_config.dynamics, nav_config.battery, position_enu_m=(x0, y0, 0.0))
-    executor = ActionExecutor(grid_map, vehicle, nav_config, emit=recorder.log)
+    executor = make_executor(grid_map, vehicle, nav_config, emit=recorder.log)
     loop = MissionLoop(executor, recorder, setup.max_run_time_s, settings, max_decisions=setup.max_decisions)
-    decisions = PolicyDecisions(policy)
+    planner = PolicyDecisions(policy)
+    decisions = (FirstDecisionLate(planner, command_timing.first_delay_s) if command_timing.first_delay_s > 0
+                 else planner)
     camera = CameraInTheLoop(vision, vehicle.dynamics) if with_vision else None
 
     t_dyn = 0.0
@@ -85,7 +92,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         vehicle.advance(steps_per_tick)
         t_dyn += perf() - t0
 
-    timing = {"total_s": round(time.perf_counter() - wall_start, 4), "planner_s": round(decisions.planner_s, 4),
+    timing = {"total_s": round(time.perf_counter() - wall_start, 4), "planner_s": round(planner.planner_s, 4),
               "navigation_s": round(loop.navigation_s, 4), "dynamics_s": round(t_dyn, 4)}
     if camera is not None:
         timing["vision_s"] = round(camera.vision_s, 4)
@@ -93,6 +100,27 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     if out_dir is not None:
         recorder.write(result, out_dir, run_name)
     return result
+
+
+class FirstDecisionLate:
+    """A decision source whose first decision comes ``delay_s`` after it is due, the later ones on time (the
+    navigation settings' ``command_timing.first_delay_s``: the 2022 planner's first search was slow)."""
+
+    def __init__(self, source: PolicyDecisions, delay_s: float):
+        self.source = source
+        self.delay_s = float(delay_s)
+        self._first_due_s: Optional[float] = None
+        self._first_taken = False
+
+    def take(self, now_s: float, due: bool, observed_state: int, wait_s: float):
+        if self._first_taken:
+            return self.source.take(now_s, due, observed_state, wait_s)
+        if due and self._first_due_s is None:
+            self._first_due_s = now_s
+        if self._first_due_s is None or now_s < self._first_due_s + self.delay_s - 1e-9:
+            return ()
+        self._first_taken = True
+        return self.source.take(now_s, True, observed_state, wait_s)
 
 
 class CameraInTheLoop:

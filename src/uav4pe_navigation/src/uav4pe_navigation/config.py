@@ -17,9 +17,14 @@ The YAML mirrors the dataclasses (every key optional, defaults are the original 
     dynamics: {rate_hz: 50.0, w0_xy: 1.0, w0_z: 1.0, max_vel_xy: 2.5, max_vel_z: 1.0, auto_disarm_height_m: 0.2}
     target_detection: position # position: reaching the target cell finds the target (the original simulation)
                                # vision: the camera seeing the target marker finds it (the ROS modes' default)
+    execution: published       # published: a new command takes over at once (the paper)
+                               # as_run: the 2022 node's two threads sharing one flight-goal slot
+    command_timing: {start_s: 0.0, first_delay_s: 0.0}  # headless simulator: command k >= 1 at start_s + k *
+                               # period, the first at start_s + first_delay_s (the 2022 planner's start-up)
 
-Shipped presets in the package's ``config/`` folder: ``navigation`` (the defaults) and ``navigation_as_run`` (the
-2022 behaviour: as-run strategy and the constant battery).
+Shipped presets in the package's ``config/`` folder: ``navigation`` (the defaults: the published behaviour) and
+``navigation_as_run`` (the 2022 behaviour: as-run strategy and execution, the 2022 command timing, the constant
+battery).
 """
 from __future__ import annotations
 
@@ -38,6 +43,9 @@ from uav4pe_environments.dynamics import DynamicsParams
 from uav4pe_navigation.strategy import STRATEGY_VARIANTS
 
 POSE_CELL_SOURCES = ("measured", "goal")
+# How commands are executed: "published" = as the paper describes (a new command takes over at once; executor.py),
+# "as_run" = as the 2022 navigation node ran them (two threads sharing one flight-goal slot; as_run_executor.py).
+EXECUTION_MODES = ("published", "as_run")
 # How the target is found: "position" = by reaching its cell (the original simulation), "vision" = by the camera
 # seeing its ArUco marker (uav4pe_vision; the executor's observe_vision).
 TARGET_DETECTION_MODES = ("position", "vision")
@@ -94,6 +102,20 @@ class BatterySafety:
 
 
 @dataclasses.dataclass(frozen=True)
+class CommandTiming:
+    """When the planner's commands reach the navigation in the headless simulator (the ROS modes keep the planner
+    node's own schedule): command k >= 1 at ``start_s + k * period``, the first one ``first_delay_s`` after
+    ``start_s``. The defaults put the first command at t = 0 and the next ones a period apart."""
+
+    start_s: float = 0.0
+    first_delay_s: float = 0.0
+
+    def __post_init__(self):
+        if not (self.start_s >= 0 and self.first_delay_s >= 0):
+            raise ValueError("command_timing start_s and first_delay_s must be >= 0")
+
+
+@dataclasses.dataclass(frozen=True)
 class NavigationConfig:
     strategy: str = "paper"
     pose_cell: str = "measured"
@@ -104,6 +126,8 @@ class NavigationConfig:
     battery: BatteryParams = BatteryParams()
     dynamics: DynamicsParams = DynamicsParams()
     target_detection: str = "position"
+    execution: str = "published"
+    command_timing: CommandTiming = CommandTiming()
 
     def __post_init__(self):
         if self.strategy not in STRATEGY_VARIANTS:
@@ -112,6 +136,8 @@ class NavigationConfig:
             raise ValueError("pose_cell must be one of %s, got %r" % (", ".join(POSE_CELL_SOURCES), self.pose_cell))
         if not self.loop_rate_hz > 0:
             raise ValueError("loop_rate_hz must be positive")
+        if self.execution not in EXECUTION_MODES:
+            raise ValueError("execution must be one of %s, got %r" % (", ".join(EXECUTION_MODES), self.execution))
         if self.target_detection not in TARGET_DETECTION_MODES:
             raise ValueError("target_detection must be one of %s, got %r"
                              % (", ".join(TARGET_DETECTION_MODES), self.target_detection))

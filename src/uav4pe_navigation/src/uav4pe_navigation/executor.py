@@ -306,18 +306,22 @@ class ActionExecutor:
             self._emit("moving_to_cell", cell=list(target), explored_pct=round(100.0 * self.exploration.fraction, 2))
             x, y = self._centre_of(target)
             if (yield from self._safe_goto(here, x, y, altitude)):
-                self._last_goal_cell = target
-                newly, is_target = self.exploration.mark_reached(target)
-                self._emit("cell_reached", cell=list(target), newly_explored=newly,
-                           explored_pct=round(100.0 * self.exploration.fraction, 2))
-                if is_target and self.exploration.find_target_on_reach:
-                    self.target_found_time_s = self._now
-                    self.target_found_cell = tuple(target)
-                    self.target_found_position_m = (x, y)
-                    self._emit("target_found", cell=list(target))
-                if newly and self.exploration.complete:
-                    self.full_exploration_time_s = self._now
-                    self.full_exploration_action_index = self.commands_received
+                self._cell_reached(target, x, y)
+
+    def _cell_reached(self, target: Tuple[int, int], x: float, y: float) -> None:
+        """The goal to ``target`` (centre x, y) converged: mark the cell explored, find the target on it."""
+        self._last_goal_cell = target
+        newly, is_target = self.exploration.mark_reached(target)
+        self._emit("cell_reached", cell=list(target), newly_explored=newly,
+                   explored_pct=round(100.0 * self.exploration.fraction, 2))
+        if is_target and self.exploration.find_target_on_reach:
+            self.target_found_time_s = self._now
+            self.target_found_cell = tuple(target)
+            self.target_found_position_m = (x, y)
+            self._emit("target_found", cell=list(target))
+        if newly and self.exploration.complete:
+            self.full_exploration_time_s = self._now
+            self.full_exploration_action_index = self.commands_received
 
     def _pose_cell(self) -> Tuple[int, int]:
         if self.config.pose_cell == "goal":

@@ -48,7 +48,7 @@ from visualization_msgs.msg import MarkerArray
 
 from uav4pe_environments.schedule import Periodic
 from uav4pe_navigation import ros_conversions as conv
-from uav4pe_navigation.executor import ActionExecutor
+from uav4pe_navigation.as_run_executor import make_executor
 from uav4pe_navigation.inboxes import DecisionInbox, VisionInbox
 from uav4pe_navigation.mission import LoopSettings, MissionLoop
 from uav4pe_navigation.mission_setup import load_mission_setup
@@ -67,7 +67,7 @@ class NavigationNode:
         self.recorder = MissionRecorder(setup.conf_name, self.grid.name, setup.seed, setup.max_run_time_s,
                                         setup.nav_config.strategy, setup.nav_config.battery.model,
                                         setup.navigation_name, settings.planning_period_s, kind=run_type)
-        self.executor = ActionExecutor(self.grid, self.vehicle, setup.nav_config, emit=self.recorder.log)
+        self.executor = make_executor(self.grid, self.vehicle, setup.nav_config, emit=self.recorder.log)
         self.loop = MissionLoop(self.executor, self.recorder, setup.max_run_time_s, settings,
                                 max_decisions=setup.max_decisions, warn=rospy.logwarn)
         self.decisions = DecisionInbox(should_stop=rospy.is_shutdown)

@@ -1,0 +1,391 @@
+"""Replay a 2022 run: drive the navigation with the run's logged commands and compare, command by command.
+
+The commands of a 2022 navigation log (``uav4pe_experiments.navlog``) are issued by :class:`ReplayPolicy` at the
+planner's period (no planner) through the headless simulator with the 2022 settings (``navigation_as_run``). Our
+run's event log is cut into the same per-command segments as the 2022 log (the cells moved to and reached, the
+cells explored, take-offs and landings after each command) and the two are compared:
+
+* the explored cells when each command's handling started (the 2022 node wrote "received:" then) and at the end:
+  the match goals count a run when it stays within one cell at every command (``every_command_within``) and
+  when it ends within one cell (``final_within``);
+* the first divergence: the first command whose segment differs (what 2022 did, what we did).
+
+The 2022 logs have no times, so two instants are taken from where the log places them among the navigation's
+steps (take-off, each move, each reached cell, landing, ... ``navlog.STEP_EVENTS``):
+
+* **the first command's lead.** In most 2022 batches the second command came less than a period after the
+  first (the planner's first search was slow, the next ones kept its 10 s grid): after the first command, the log
+  shows as many steps as our navigation makes in that time. When the first command is Explore, the replay runs it
+  alone (a probe) and puts the second command halfway between the probe's step the log reached and the next one;
+  for any other first command the log does not tell, and the median of the folder's estimates (else a full
+  period) is used.
+* **the end.** Each run was killed at its maxRunTime, 0 to 10 s after its last command: our run's last segment is
+  cut after as many steps as the log's (when our navigation makes fewer, at the run's end).
+"""
+from __future__ import annotations
+
+import collections
+import dataclasses
+import json
+import statistics
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
+
+from uav4pe_environments.vocabulary import ACTION_LABELS, Action
+
+from uav4pe_experiments.files import write_text
+from uav4pe_experiments.navlog import STEP_EVENTS, LoggedRun, NavigationLogError, parse_log_text
+
+Cell = Tuple[int, int]
+DECISION_PERIOD_S = 10.0  # the 2022 planner's period (original-framework.md 1.3)
+TOLERANCE_CELLS = 1
+STEP_KINDS = frozenset(STEP_EVENTS.values())
+MIN_FIRST_GAP_S = 0.1
+
+
+class ReplayPolicy:
+    """A policy object for ``simulator.run_mission`` that issues a fixed command sequence in order."""
+
+    def __init__(self, actions: Sequence[int]):
+        if not actions:
+            raise ValueError("a replay needs at least one command")
+        self.actions = [int(a) for a in actions]
+        self._next = 0
+
+    def reset(self) -> None:
+        self._next = 0
+
+    def act(self):
+        index = min(self._next, len(self.actions) - 1)
+        self._next += 1
+        return self.actions[index], {"tree_queries": 0, "replayed_index": index}
+
+    def observe(self, action: int, observation: int) -> None:
+        pass
+
+
+@dataclasses.dataclass
+class Segment:
+    """What a navigation did from one command to the next."""
+
+    action: int
+    explored_before: int
+    moves: List[Cell] = dataclasses.field(default_factory=list)
+    reached: List[Cell] = dataclasses.field(default_factory=list)
+    newly_explored: List[Cell] = dataclasses.field(default_factory=list)
+    takeoffs: int = 0
+    landings: int = 0
+    steps: int = 0
+
+
+def segments_from_events(events: Sequence[Dict[str, Any]], last_steps: Optional[int] = None
+                         ) -> Tuple[List[Segment], int]:
+    """Our run's events cut where each command's handling started (``command_started``, or ``command`` for an
+    executor that handles a command on arrival), as the 2022 log's "received:" lines were written.
+
+    Returns (segments, explored cells at the end). ``last_steps`` ends the segment of the last command after that
+    many navigation steps, where the 2022 run was stopped.
+    """
+    cut = "command_started" if any(e["event"] == "command_started" for e in events) else "command"
+    n_commands = sum(1 for e in events if e["event"] == cut)
+    segments: List[Segment] = []
+    explored = 0
+    for event in events:
+        kind = event["event"]
+        if kind == cut:
+            segments.append(Segment(int(event["action"]), explored))
+            continue
+        if not segments:
+            continue
+        current = segments[-1]
+        if kind in STEP_KINDS:
+            if last_steps is not None and len(segments) == n_commands and current.steps >= last_steps:
+                break
+            current.steps += 1
+        if kind == "moving_to_cell":
+            current.moves.append(tuple(event["cell"]))
+        elif kind == "cell_reached":
+            current.reached.append(tuple(event["cell"]))
+            if event.get("newly_explored"):
+                current.newly_explored.append(tuple(event["cell"]))
+                explored += 1
+        elif kind == "takeoff_complete":
+            current.takeoffs += 1
+        elif kind == "landed":
+            current.landings += 1
+    return segments, explored
+
+
+def logged_segments(run: LoggedRun) -> List[Segment]:
+    return [Segment(c.action, c.explored_before, list(c.moves), list(c.reached), list(c.newly_explored), c.takeoffs,
+                    c.landings, len(c.steps)) for c in run.commands]
+
+
+@dataclasses.dataclass
+class Divergence:
+    command: int       # 0-based command index
+    action: int
+    what: str          # which part differs first
+    logged: Any
+    replayed: Any
+
+
+@dataclasses.dataclass
+class RunComparison:
+    source: str
+    map_name: str
+    place: Tuple[str, str, str]        # (type, conf, experiment folder), see LoggedRun.place
+    commands: int
+    explorable: int
+    first_gap_s: float
+    first_gap_from_log: bool
+    logged_final: int
+    replayed_final: int
+    max_explored_gap: int              # largest |ours - 2022| in explored cells at a command or at the end
+    first_explored_gap: Optional[int]  # first command where the gap exceeds the tolerance (len = at the end)
+    divergence: Optional[Divergence]
+    logged_takeoffs: int
+    replayed_takeoffs: int
+    logged_landings: int
+    replayed_landings: int
+    explored_logged: List[int]
+    explored_replayed: List[int]
+
+    @property
+    def every_command_within(self) -> bool:
+        return self.first_explored_gap is None
+
+    @property
+    def final_within(self) -> bool:
+        return abs(self.logged_final - self.replayed_final) <= TOLERANCE_CELLS
+
+    def to_record(self) -> Dict[str, Any]:
+        """The per-run comparison file's JSON object."""
+        pct = 100.0 / self.explorable
+        record = {"source": self.source, "type": self.place[0], "conf": self.place[1], "expFolder": self.place[2],
+                  "map": self.map_name, "commands": self.commands,
+                  "first_command_gap_s": round(self.first_gap_s, 2), "first_gap_from_log": self.first_gap_from_log,
+                  "every_command_within_one_cell": self.every_command_within,
+                  "final_within_one_cell": self.final_within,
+                  "explored_final_pct": {"2022": round(self.logged_final * pct, 2),
+                                         "replay": round(self.replayed_final * pct, 2)},
+                  "max_gap_cells": self.max_explored_gap, "first_gap_command": self.first_explored_gap,
+                  "takeoffs": {"2022": self.logged_takeoffs, "replay": self.replayed_takeoffs},
+                  "landings": {"2022": self.logged_landings, "replay": self.replayed_landings},
+                  "explored_cells_at_each_command": {"2022": self.explored_logged, "replay": self.explored_replayed}}
+        d = self.divergence
+        record["first_divergence"] = None if d is None else {
+            "command": d.command, "action": ACTION_LABELS[d.action] if 0 <= d.action < len(ACTION_LABELS) else d.action,
+            "what": d.what, "2022": _jsonable(d.logged), "replay": _jsonable(d.replayed)}
+        return record
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+_COMPARED = ("explored_before", "newly_explored", "moves", "reached", "takeoffs", "landings")
+
+
+def _first_divergence(logged: Sequence[Segment], ours: Sequence[Segment]) -> Optional[Divergence]:
+    for k, (a, b) in enumerate(zip(logged, ours)):
+        for what in _COMPARED:
+            if getattr(a, what) != getattr(b, what):
+                return Divergence(k, a.action, what, getattr(a, what), getattr(b, what))
+    if len(logged) != len(ours):
+        k = min(len(logged), len(ours))
+        return Divergence(k, (logged if k < len(logged) else ours)[k].action, "commands", len(logged), len(ours))
+    return None
+
+
+def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float = DECISION_PERIOD_S,
+            first_gap_from_log: bool = False) -> RunComparison:
+    logged = logged_segments(run)
+    ours, ours_final = segments_from_events(events, last_steps=logged[-1].steps)
+    n = len(logged)
+    # our run ends once the map is explored and the UAV landed: later commands find nothing left to explore
+    explored_ours = [ours[k].explored_before if k < len(ours) else ours_final for k in range(n)] + [ours_final]
+    explored_logged = [s.explored_before for s in logged] + [run.explored_final]
+    gaps = [abs(a - b) for a, b in zip(explored_logged, explored_ours)]
+    first_gap = next((k for k, gap in enumerate(gaps) if gap > TOLERANCE_CELLS), None)
+    return RunComparison(
+        run.source, run.map_name, run.place, n, run.explorable, first_gap_s, first_gap_from_log, run.explored_final,
+        ours_final, max(gaps), first_gap, _first_divergence(logged, ours),
+        sum(s.takeoffs for s in logged), sum(s.takeoffs for s in ours), sum(s.landings for s in logged),
+        sum(s.landings for s in ours), explored_logged, explored_ours)
+
+
+def _navigation_config(navigation: Any):
+    from uav4pe_navigation.config import NavigationConfig, load_navigation_config
+    return navigation if isinstance(navigation, NavigationConfig) else load_navigation_config(navigation)
+
+
+def _run(run: LoggedRun, actions: Sequence[int], nav_config, first_delay_s: float, duration_s: float):
+    from uav4pe_navigation.config import CommandTiming
+    from uav4pe_experiments.simulator import run_mission
+    config = dataclasses.replace(nav_config, command_timing=CommandTiming(0.0, first_delay_s))
+    return run_mission(conf="replay", map_name=run.map_name, seed=0, policy=ReplayPolicy(actions),
+                       max_run_time_s=duration_s, navigation=config, decision_period_s=DECISION_PERIOD_S)
+
+
+def estimate_first_gap(run: LoggedRun, navigation: Any = "navigation_as_run") -> Optional[float]:
+    """Seconds from the first command to the second, from where the log places the second among the navigation's
+    steps (see the module docstring); None when the log cannot tell (the first command is not Explore)."""
+    if len(run.commands) < 2 or run.commands[0].action != Action.EXPLORE:
+        return None
+    probe = _run(run, run.actions[:1], _navigation_config(navigation), 0.0, DECISION_PERIOD_S)
+    times = [e["t"] for e in probe.events if e["event"] in STEP_KINDS]
+    n = len(run.commands[0].steps)
+    before = times[n - 1] if 0 < n <= len(times) else 0.0
+    after = times[n] if n < len(times) else DECISION_PERIOD_S
+    return min(DECISION_PERIOD_S, max(MIN_FIRST_GAP_S, 0.5 * (before + after)))
+
+
+def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
+               default_first_gap_s: float = DECISION_PERIOD_S) -> RunComparison:
+    """Replay one logged run and compare it with its log."""
+    nav_config = _navigation_config(navigation)
+    gap = estimate_first_gap(run, nav_config)
+    from_log = gap is not None
+    if gap is None:
+        gap = default_first_gap_s
+    lead = DECISION_PERIOD_S - gap  # the first command this much after t = 0, the second at one period
+    result = _run(run, run.actions, nav_config, lead, len(run.actions) * DECISION_PERIOD_S)
+    return compare(run, result.events, gap, from_log)
+
+
+def run_name(run: LoggedRun) -> str:
+    """The run's path in the original tree (``<type>/<conf>/<Exp-...>/<map>/<log>``, without ``.txt``), or the
+    log's file name."""
+    kind, conf, exp = run.place
+    base = run.source.replace("\\", "/").rsplit("/", 1)[-1]
+    for suffix in (".gz", ".txt"):
+        base = base[:-len(suffix)] if base.endswith(suffix) else base
+    if conf == "?":
+        return base
+    return "/".join((kind, conf, exp, run.map_name, base))
+
+
+@dataclasses.dataclass
+class ReplaySummary:
+    """Match counts over many replayed runs, grouped by type, configuration and map, and the skipped logs."""
+
+    comparisons: List[Dict[str, Any]] = dataclasses.field(default_factory=list)  # RunComparison.to_record()s
+    skipped: List[str] = dataclasses.field(default_factory=list)                  # one line per skipped log
+
+    def add(self, comparison: RunComparison) -> None:
+        record = comparison.to_record()
+        self.comparisons.append({k: record[k] for k in ("source", "type", "conf", "map", "commands",
+                                                         "every_command_within_one_cell", "final_within_one_cell",
+                                                         "explored_final_pct", "takeoffs", "landings")})
+
+    def groups(self, keys: Sequence[str]) -> List[Tuple[Tuple[str, ...], Dict[str, Any]]]:
+        """Match counts per group of ``keys`` (e.g. ("type", "conf", "map"))."""
+        grouped: Dict[Tuple[str, ...], List[Dict[str, Any]]] = collections.defaultdict(list)
+        for record in self.comparisons:
+            grouped[tuple(record[k] for k in keys)].append(record)
+        return [(key, _counts(grouped[key])) for key in sorted(grouped, key=_natural_key)]
+
+    def to_json(self) -> str:
+        return json.dumps({"tolerance_cells": TOLERANCE_CELLS, "runs": len(self.comparisons),
+                           "skipped": len(self.skipped), "skipped_logs": self.skipped,
+                           "by_type": [dict(zip(("type",), k), **v) for k, v in self.groups(("type",))],
+                           "by_type_conf": [dict(zip(("type", "conf"), k), **v)
+                                            for k, v in self.groups(("type", "conf"))],
+                           "by_type_conf_map": [dict(zip(("type", "conf", "map"), k), **v)
+                                                for k, v in self.groups(("type", "conf", "map"))]},
+                          indent=1) + "\n"
+
+    def to_markdown(self) -> str:
+        lines = ["# Replay of the 2022 runs", "",
+                 "Runs replayed: %d; logs skipped: %d. A run matches *every command* when the replay's explored "
+                 "cells are within %d cell of the log's when every command's handling started and at the end; "
+                 "*final* when they are at the end." % (len(self.comparisons), len(self.skipped), TOLERANCE_CELLS),
+                 ""]
+        for keys in (("type",), ("type", "conf"), ("type", "conf", "map")):
+            lines += ["| %s | runs | every command | final | take-offs equal | landings equal |" % " | ".join(keys),
+                      "|%s---:|---:|---:|---:|---:|" % ("---|" * len(keys))]
+            for key, c in self.groups(keys):
+                lines.append("| %s | %d | %d (%.0f %%) | %d (%.0f %%) | %d | %d |" % (
+                    " | ".join(key), c["runs"], c["every_command_within"], c["every_command_within_pct"],
+                    c["final_within"], c["final_within_pct"], c["takeoffs_equal"], c["landings_equal"]))
+            lines.append("")
+        if self.skipped:
+            lines += ["## Skipped logs", ""] + ["- %s" % message for message in self.skipped] + [""]
+        return "\n".join(lines) + "\n"
+
+
+def _counts(records: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
+    n = len(records)
+    every = sum(r["every_command_within_one_cell"] for r in records)
+    final = sum(r["final_within_one_cell"] for r in records)
+    return {"runs": n, "every_command_within": every, "every_command_within_pct": round(100.0 * every / n, 1),
+            "final_within": final, "final_within_pct": round(100.0 * final / n, 1),
+            "takeoffs_equal": sum(r["takeoffs"]["2022"] == r["takeoffs"]["replay"] for r in records),
+            "landings_equal": sum(r["landings"]["2022"] == r["landings"]["replay"] for r in records)}
+
+
+def _natural_key(key: Tuple[str, ...]):
+    import re
+    return [[int(t) if t.isdigit() else t for t in re.split(r"(\d+)", part)] for part in key]
+
+
+def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optional[Path] = None,
+                navigation: Any = "navigation_as_run", on_skip: Callable[[str], None] = lambda line: None,
+                on_run: Callable[[RunComparison], None] = lambda c: None,
+                on_read: Callable[[str], None] = lambda name: None,
+                sources_again: Optional[Callable[[], Iterable[Tuple[str, Callable[[], str]]]]] = None
+                ) -> ReplaySummary:
+    """Replay every log of ``sources`` ((name, text reader) pairs, see ``navlog.iter_log_sources``).
+
+    Two passes over the logs (memory stays flat): the first reads each log and estimates its first-command gap,
+    giving each experiment folder's median for the logs that do not tell theirs; the second (over
+    ``sources_again()`` when given, else the same, re-iterable, sources) replays and compares. A log that cannot
+    be read is reported once through ``on_skip`` (a line naming the file and line) and counted in the summary.
+    With ``out_dir``, each run's comparison goes to ``<out>/runs/<type>/<conf>/<Exp>/<map>/<log>.json`` (written
+    atomically) and the summary to ``<out>/summary.json`` and ``summary.md``.
+    """
+    nav_config = _navigation_config(navigation)
+    summary = ReplaySummary()
+    gaps: Dict[str, List[float]] = {}
+    bad = set()
+    for name, read in sources:
+        try:
+            run = parse_log_text(read(), name)
+        except NavigationLogError as err:
+            bad.add(name)
+            summary.skipped.append(str(err))
+            on_skip(str(err))
+            continue
+        gap = estimate_first_gap(run, nav_config)
+        if gap is not None:
+            gaps.setdefault(experiment_folder(run.source), []).append(gap)
+        on_read(name)
+    medians = {folder: statistics.median(values) for folder, values in gaps.items()}
+    used = set()
+    for name, read in (sources_again() if sources_again is not None else sources):
+        if name in bad:
+            continue
+        run = parse_log_text(read(), name)
+        comparison = replay_run(run, nav_config, medians.get(experiment_folder(run.source), DECISION_PERIOD_S))
+        summary.add(comparison)
+        if out_dir is not None:
+            relative = run_name(run)
+            if relative in used:  # two logs of the same name outside the original tree
+                relative = "%s.%d" % (relative, len(used))
+            used.add(relative)
+            write_text(Path(out_dir) / "runs" / (relative + ".json"),
+                       json.dumps(comparison.to_record(), indent=1) + "\n")
+        on_run(comparison)
+    if out_dir is not None:
+        write_text(Path(out_dir) / "summary.json", summary.to_json())
+        write_text(Path(out_dir) / "summary.md", summary.to_markdown())
+    return summary
+
+
+def experiment_folder(source: str) -> str:
+    """``.../<conf>/<Exp-...>`` of a log path ``.../<conf>/<Exp-...>/<map>/<log>.txt`` (or its parent folder)."""
+    parts = source.replace("\\", "/").split("/")
+    return "/".join(parts[:-2]) if len(parts) > 2 else "/".join(parts[:-1])

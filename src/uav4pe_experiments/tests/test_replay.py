@@ -1,0 +1,128 @@
+"""Replay of the 2022 runs: the log reader, and the shipped sample of 2022 logs replayed with the as-run settings
+(the simulation runs must still match the logs command by command); bad logs are skipped and counted."""
+import dataclasses
+import gzip
+import json
+import re
+import shutil
+
+import pytest
+
+from uav4pe_environments.vocabulary import Action
+from uav4pe_experiments import cli, navlog, paths, replay
+from uav4pe_navigation.config import load_navigation_config
+
+SAMPLE = paths.navigation_log_sample_dir()
+SHORT = "simulation/conf12/Exp-22-09-21T22-43-48/map-16B/map-16B_logRun_N1_.txt.gz"
+
+HEADER = ("Using Map: map-16A\nPath published\nSimulator topics loaded\nRequest arm_disarm Result: False.\n"
+          "Waiting for spar...\nwaiting for command\n")
+
+
+def test_log_reader_splits_glued_messages_and_rebuilds_the_explored_cells():
+    text = HEADER + (
+        "received: Explore\nRequest arm_disarm Result: False.\nTakeoff in progress...\nTake-off complete!\n"
+        "Moving to un-explored cell: [7, 7]\nExplored: 0.0 %\nReached cell [0.25, 0.25, 1.2, 0.0]\n"
+        "XXXXXXXXXXXXXXXX\nMoving to un-explored cell: [6, 7]received: Explore\nExplored: 0.0 %\n"
+        "Reached cell [0.5, 0.25, 1.2, 0.0]\nX..T.......\x00...X\nreceived: InspectReached cell [0.5, 0.5, 1.2, 0.0]\n"
+        "received: Land\nGoing to a safe zone... explore_state, Skipping command. Spar state: 4.\nLanding...\n"
+        "Landed.\nNavigation stopped\n")
+    run = navlog.parse_log_text(text, "x/simulation/conf0/Exp-1/map-16A/map-16A_logRun_N0_.txt")
+    assert run.actions == [Action.EXPLORE, Action.EXPLORE, Action.INSPECT, Action.LAND]
+    first, second, inspect, land = run.commands
+    assert first.takeoffs == 1 and first.moves == [(7, 7), (6, 7)] and first.reached == [(7, 7)]
+    assert first.newly_explored == [] and second.explored_before == 0
+    assert second.newly_explored == [(6, 7)] and inspect.explored_before == 1 and inspect.newly_explored == [(6, 6)]
+    assert land.skipped_goals == 1 and land.landings == 1 and land.steps[0] == "going_to_safe_cell"
+    assert run.explored_final == 2 and run.place == ("simulation", "conf0", "Exp-1") and run.lines == 24
+
+
+@pytest.mark.parametrize("text, message", [
+    (HEADER + "received: Explore\nMoving to un-explored cell: [7, 7]\nExplo", r"x\.txt:9: the last line has no end"),
+    (HEADER + "received: Explore\nMoving to un-explored cell: [7, 7]\n", r"x\.txt:8: the log ends without "
+                                                                          r"'Navigation stopped'"),
+    (HEADER + "received: Explore\nPlanner says: go\nNavigation stopped\n", r"x\.txt:8: 'Planner says: go' is not "
+                                                                         r"a message of the 2022 navigation log"),
+    ('{"t": 0.0, "event": "run_start"}\n', r"x\.txt:1: does not start with 'Using Map: <map>'"),
+    (HEADER.replace("map-16A", "map-99") + "Navigation stopped\n", r"x\.txt:1: unknown map 'map-99'"),
+    (HEADER + "Navigation stopped\n", r"x\.txt:7: no command was received"),
+])
+def test_bad_logs_name_the_file_and_line(text, message):
+    with pytest.raises(navlog.NavigationLogError, match=message):
+        navlog.parse_log_text(text, "x.txt")
+
+
+@pytest.fixture(scope="module")
+def sample_replay(tmp_path_factory):
+    out = tmp_path_factory.mktemp("replay")
+    assert cli.main(["replay", str(SAMPLE), "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def test_the_sample_simulation_runs_match_their_logs_command_by_command(sample_replay):
+    summary = json.loads((sample_replay / "summary.json").read_text())
+    assert summary["skipped"] == 0 and summary["runs"] == 8
+    by_type = {row["type"]: row for row in summary["by_type"]}
+    assert set(by_type) == {"simulation", "emulation"} and by_type["emulation"]["runs"] == 2
+    simulation = by_type["simulation"]
+    assert simulation["runs"] == 6
+    assert simulation["every_command_within"] == simulation["final_within"] == 6
+    assert simulation["takeoffs_equal"] == simulation["landings_equal"] == 6
+    assert {row["conf"] for row in summary["by_type_conf"] if row["type"] == "simulation"} == \
+        {"conf0", "conf1", "conf7.1", "conf8", "conf12"}
+    logs = sorted(p.relative_to(SAMPLE) for p in SAMPLE.rglob("*.txt.gz"))
+    for log in logs:
+        record = json.loads((sample_replay / "runs" / (str(log)[:-len(".txt.gz")] + ".json")).read_text())
+        assert record["commands"] == len(record["explored_cells_at_each_command"]["2022"]) - 1
+        if record["type"] == "simulation":
+            assert record["every_command_within_one_cell"] and record["max_gap_cells"] <= 1
+    conf12 = [json.loads(p.read_text()) for p in (sample_replay / "runs" / "simulation" / "conf12").rglob("*.json")]
+    # one conf12 log starts with Explore and tells the first command's gap; the other takes the folder's median
+    assert sorted(r["first_gap_from_log"] for r in conf12) == [False, True]
+    assert len({r["first_command_gap_s"] for r in conf12}) == 1
+    assert "| simulation | conf7.1 | map-16A | 1 | 1 (100 %) | 1 (100 %) | 1 | 1 |" in \
+        (sample_replay / "summary.md").read_text()
+
+
+def test_a_divergence_names_the_command_and_what_each_side_did():
+    run = navlog.read_log(SAMPLE / SHORT)
+    comparison = replay.replay_run(run)
+    record = comparison.to_record()
+    divergence = record["first_divergence"]
+    assert divergence is not None and divergence["what"] in ("explored_before", "newly_explored", "moves",
+                                                             "reached", "takeoffs", "landings")
+    assert divergence["2022"] != divergence["replay"] and 0 <= divergence["command"] < record["commands"]
+    # with the published execution (a new command takes over at once) the 2022 run is not reproduced
+    as_run = load_navigation_config("navigation_as_run")
+    published = replay.replay_run(run, dataclasses.replace(as_run, execution="published"))
+    assert comparison.every_command_within and not published.every_command_within
+
+
+def test_bad_logs_are_skipped_counted_and_named_once_each(tmp_path, capsys):
+    logs = tmp_path / "logs"
+    good = logs / "simulation" / "conf12" / "Exp-22-09-21T22-43-48" / "map-16B"
+    good.mkdir(parents=True)
+    shutil.copy(SAMPLE / SHORT, good)
+    text = gzip.decompress((SAMPLE / SHORT).read_bytes()).decode()
+    (good / "map-16B_logRun_N7_.txt").write_text(text[:len(text) // 2].rstrip("\n")[:-3])   # cut mid-line
+    (good / "map-16B_logRun_N8_.txt").write_text(text.replace("Landing...", "Landing... (v2)", 1))
+    (good / "map-16B_logRun_N9_.txt").write_text(text.replace("Using Map: map-16B", "Using Map: map-17"))
+    out = tmp_path / "out"
+    assert cli.main(["replay", str(logs), "--out", str(out), "--quiet"]) == 2
+    skipped = [line for line in capsys.readouterr().err.splitlines() if line.startswith("skipped: ")]
+    assert len(skipped) == 3
+    for name, reason in (("N7", "the last line has no end"), ("N8", "is not a message of the 2022 navigation log"),
+                         ("N9", "unknown map 'map-17'")):
+        line = next(s for s in skipped if name in s)
+        assert re.search(r"map-16B_logRun_%s_\.txt:\d+: " % name, line) and reason in line
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["runs"] == 1 and summary["skipped"] == 3 and len(summary["skipped_logs"]) == 3
+    assert [p.name for p in (out / "runs").rglob("*.json")] == ["map-16B_logRun_N1_.json"]
+    assert not list(out.rglob(".*"))
+
+
+def test_missing_input_is_one_line_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli.main(["replay", str(tmp_path / "nowhere"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nowhere: no such file or folder" in err[0] and not out.exists()
