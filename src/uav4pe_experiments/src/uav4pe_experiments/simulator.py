@@ -2,7 +2,9 @@
 
 Cadence (defaults): a planner decision every 10 s of simulated time, the navigation loop at 5 Hz, the dynamics
 at 50 Hz (10 ticks per navigation tick, advanced in one tight loop). At each decision the planner first observes
-the navigation's flight state (0..4) that followed its previous action, then acts; the action goes to the
+what the navigation reported after its previous action (``observe_report`` with the mission loop's report:
+flight state, battery, explored fraction, surface, target found, time, when the policy has it, else the flight
+state 0..4 to ``observe``), then acts; the action goes to the
 navigation at once. The planner decides at most ``n_steps`` times (its configuration's limit; the last action
 then stands). The run ends at the maximum run time (default: the last of the configuration's
 ``max_run_time_s``, 720 s for the main configurations) or when the map is fully explored and the UAV has
@@ -33,14 +35,14 @@ from uav4pe_navigation.recorder import MissionRecorder
 SimulationError = MissionSetupError
 
 
-def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A", seed: int = 0,
+def run_mission(conf: Any = "conf7.1", map_name: Union[str, GridMap] = "map-16A", seed: int = 0,
                 out_dir: Optional[Union[str, os.PathLike]] = None, max_run_time_s: Optional[float] = None,
                 navigation: Union[str, NavigationConfig] = "navigation", policy: Any = None,
                 decision_period_s: float = 10.0, run_name: Optional[str] = None, vision: Any = False) -> MissionResult:
     """Run one mission; with ``out_dir`` write ``<run>.events.jsonl`` and ``<run>.result.json`` there.
 
-    ``policy`` (an object with reset/act/observe) replaces the planner built from ``conf``; then
-    ``max_run_time_s`` is required.
+    ``conf`` is a configuration name or file, or a loaded ``MissionConfig``. ``policy`` (an object with
+    reset/act/observe) replaces the planner built from ``conf``; then ``max_run_time_s`` is required.
 
     ``vision`` runs the emulated camera and the detector in the loop (True: a
     ``uav4pe_vision.in_the_loop.VisionInTheLoop`` at its default camera rate, seeded with ``seed``; or such an
@@ -76,7 +78,7 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     vehicle = EmulatedVehicle(nav_config.dynamics, nav_config.battery, position_enu_m=(x0, y0, 0.0))
     executor = make_executor(grid_map, vehicle, nav_config, emit=recorder.log)
     loop = MissionLoop(executor, recorder, setup.max_run_time_s, settings, max_decisions=setup.max_decisions)
-    planner = PolicyDecisions(policy)
+    planner = PolicyDecisions(policy, report=loop.report)
     decisions = (FirstDecisionLate(planner, command_timing.first_delay_s) if command_timing.first_delay_s > 0
                  else planner)
     camera = CameraInTheLoop(vision, vehicle.dynamics) if with_vision else None

@@ -33,7 +33,8 @@ import time
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from uav4pe_environments.schedule import Periodic
-from uav4pe_environments.vocabulary import FlightState, action_label
+from uav4pe_environments.vocabulary import FlightState, Surface, action_label
+from uav4pe_mission_planner.formulation import NavigationReport
 
 from uav4pe_navigation.mission_setup import MissionSetupError
 from uav4pe_navigation.watchdog import PlannerWatchdog
@@ -106,11 +107,16 @@ class LoopSettings:
 
 class PolicyDecisions:
     """A decision source that calls a policy in-line at each due time (the headless harness): the policy first
-    observes the flight state that followed its previous action, then acts."""
+    observes what followed its previous action, then acts. A policy with ``observe_report`` gets everything the
+    navigation reported after the previous tick (``report()``, e.g. :meth:`MissionLoop.report`); any other gets
+    the flight state (``observe``)."""
 
-    def __init__(self, policy: Any, timer: Callable[[], float] = time.perf_counter):
+    def __init__(self, policy: Any, timer: Callable[[], float] = time.perf_counter,
+                 report: Optional[Callable[[], Any]] = None):
         self.policy = policy
         self.timer = timer
+        self.report = report
+        self._observe_report = getattr(policy, "observe_report", None) if report is not None else None
         self.last_action: Optional[int] = None
         self.planner_s = 0.0   # wall seconds spent in the policy
         policy.reset()
@@ -120,7 +126,10 @@ class PolicyDecisions:
             return ()
         start = self.timer()
         if self.last_action is not None:
-            self.policy.observe(self.last_action, observed_state)
+            if self._observe_report is not None:
+                self._observe_report(self.last_action, self.report())
+            else:
+                self.policy.observe(self.last_action, observed_state)
         action, info = self.policy.act()
         self.planner_s += self.timer() - start
         self.last_action = int(action)
@@ -165,6 +174,7 @@ class MissionLoop:
         self.decisions = 0              # decisions applied
         self.vision_ticks = 0           # ticks that applied vision results
         self._last_frame: Optional[int] = None
+        self._reported: Optional[Tuple[Any, float]] = None   # (vehicle state, time) of the last tick
         self.navigation_s = 0.0         # wall seconds spent in the executor
 
     # --- what the harnesses read ----------------------------------------------------------------------------
@@ -214,7 +224,21 @@ class MissionLoop:
         start = self.timer()
         executor.update(now_s, state)
         self.navigation_s += self.timer() - start
+        self._reported = (state, now_s)
         return None
+
+    def report(self) -> NavigationReport:
+        """What the navigation reported after the last tick (the ROS node publishes the same as MissionState):
+        flight state, battery, explored fraction, surface under the UAV, target found and mission time."""
+        if self._reported is None:
+            raise RuntimeError("no navigation tick has run yet")
+        state, now_s = self._reported
+        executor = self.executor
+        return NavigationReport(flight_state=executor.flight_state, battery_fraction=state.battery_fraction,
+                                explored_fraction=executor.exploration.fraction,
+                                target_found=executor.exploration.target_found, mission_time_s=now_s,
+                                surface_type=int(Surface.UNKNOWN) if executor.surface_type is None
+                                else executor.surface_type)
 
     def apply_decision(self, now_s: float, decision: Decision) -> None:
         action = int(decision.action)
