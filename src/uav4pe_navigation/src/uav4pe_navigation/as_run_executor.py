@@ -45,7 +45,6 @@ Stay on ground that found the UAV low).
 from __future__ import annotations
 
 import math
-import numbers
 from collections import deque
 from typing import Callable, Deque, Dict, Iterator, Optional, Tuple
 
@@ -175,14 +174,8 @@ class AsRunExecutor(ActionExecutor):
 
     # --- public API -----------------------------------------------------------------------------------------
     def command(self, action: int, now_s: float) -> None:
-        if isinstance(action, numbers.Integral) and not isinstance(action, bool):
-            action = int(action)
-        name = action_label(action)  # (an error naming the actions for anything else)
-        self._now = now_s
-        self.commands_received += 1
-        self.current_action = action
-        self._emit("command", action=action, name=name)
-        self._queue.append(action)
+        """A planner action arrived: it waits for the command thread (handled in arrival order)."""
+        self._queue.append(self._receive(action, now_s))
 
     def update(self, now_s: float, vehicle_state: VehicleState) -> None:
         self._now = now_s

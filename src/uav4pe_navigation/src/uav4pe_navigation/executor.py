@@ -97,13 +97,7 @@ class ActionExecutor:
     # --- public API -----------------------------------------------------------------------------------------
     def command(self, action: int, now_s: float) -> None:
         """A planner action arrived; it takes over from the next :meth:`update` (the current one is dropped)."""
-        if isinstance(action, numbers.Integral) and not isinstance(action, bool):
-            action = int(action)
-        name = action_label(action)  # (an error naming the actions for anything else)
-        self._now = now_s
-        self.commands_received += 1
-        self.current_action = action
-        self._emit("command", action=action, name=name)
+        action = self._receive(action, now_s)
         if self._emergency:
             self._deferred = action
             self._emit("command_deferred", action=action, reason="battery emergency landing in progress")
@@ -112,6 +106,17 @@ class ActionExecutor:
             return  # the same action again: carry on (the original did not restart a running action)
         self._task = self._task_for(action)
         self._task_action = action
+
+    def _receive(self, action: int, now_s: float) -> int:
+        """Check, count and log an arriving command; returns it as an int."""
+        if isinstance(action, numbers.Integral) and not isinstance(action, bool):
+            action = int(action)
+        name = action_label(action)  # (an error naming the actions for anything else)
+        self._now = now_s
+        self.commands_received += 1
+        self.current_action = action
+        self._emit("command", action=action, name=name)
+        return action
 
     def update(self, now_s: float, vehicle_state: VehicleState) -> None:
         """One navigation tick: safety checks, then the current action's next step, then the setpoint."""
