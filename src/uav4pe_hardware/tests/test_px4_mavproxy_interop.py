@@ -131,7 +131,8 @@ def _shown(mp, name, accept, timeout_s=5.0):
     value = None
     while time.monotonic() < deadline:
         mp.send("param show %s" % name)
-        value = mp.expect(r"%s\s+(\S+)" % name).group(1)
+        # the value only: MAVProxy may print its prompt ("LAND>") right after it, with no space
+        value = mp.expect(r"%s\s+([-+]?[0-9][0-9.eE+-]*)" % name).group(1)
         if accept(value):
             return value
     raise AssertionError("MAVProxy kept showing %s = %s" % (name, value))
