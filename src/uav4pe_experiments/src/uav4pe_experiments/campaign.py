@@ -4,11 +4,12 @@ Layout (as the original's ``run_experiment.py``)::
 
     <out>/<type>/<conf>/Exp-<yy-mm-ddTHH-MM-SS>/
         <conf>.yaml                          copy of the configuration the runs used
+        navigation-settings.yaml             copy of the navigation settings preset (``--navigation``)
         times.txt                            start, end, duration and maxRunTime (written when complete)
         <map>/<map>_logRun_N<k>_.jsonl       each run's event log
         <map>/<map>_logRun_N<k>_result.json  each run's result (with the results-CSV row under "csv_row")
     <out>/campaign-<yy-mm-ddTHH-MM-SS>.json  the manifest: what the campaign is, used by --resume
-    <out>/inputs-<yy-mm-ddTHH-MM-SS>/        copies of the user's own map files and navigation settings file
+    <out>/inputs-<yy-mm-ddTHH-MM-SS>/        copies of the user's own map files
 
 What a campaign runs with is chosen once and recorded in the manifest and in every result row (``csv_row``):
 configurations (shipped names or files), maps (shipped names or ``.map`` files: the file's text travels to the
@@ -101,9 +102,11 @@ def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path, vision: bool = Fa
     from uav4pe_experiments import simulator
     result = simulator.run_mission(conf=spec.conf, map_name=grid_map, seed=spec.seed, out_dir=workdir,
                                    max_run_time_s=spec.max_run_time_s, policy=make_policy(config, spec.seed),
-                                   run_name='run', navigation=_navigation_settings(spec),
-                                   vision=vision or spec.vision)
-    return result.to_record(), workdir / str(result.eventLog)
+                                   run_name='run', vision=vision or spec.vision, navigation=spec.navigation_config())
+    record = result.to_record()
+    # the preset's name, not "custom" (it travelled as text); execute_run does the same for the ROS modes
+    record['navigationSettings'] = dataclasses.replace(spec, vision=vision or spec.vision).navigation_label
+    return record, workdir / str(result.eventLog)
 
 
 def _run_sim_vision(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
@@ -158,16 +161,21 @@ class RunSpec:
     seed: int
     max_run_time_s: float
     exp_dir: str  # relative to the campaign output root: <type>/<conf>/Exp-<stamp>
-    navigation: str = DEFAULT_NAVIGATION  # preset name, or the settings file's stem (its text below)
-    navigation_text: str = ''             # the YAML of a user's settings file ('' for a shipped preset)
+    navigation: str = DEFAULT_NAVIGATION  # the navigation settings preset's name (or file) as given
+    navigation_text: str = ''             # its YAML (the copy in the Exp folder); '' = the shipped default
     vision: bool = False                  # camera and vision detector find the target
     map_text: str = ''                    # the map file's text for a user's own map ('' for a shipped map)
     map_file: str = ''                    # where that map file came from (for the records)
 
     @property
     def navigation_label(self) -> str:
-        """The navigation settings as the results name them (``navigation_as_run``, ``+vision`` with vision)."""
+        """The navigation settings as the results name them (the preset's name, not "custom" or the temporary
+        file it travelled as; ``+vision`` with vision)."""
         return self.navigation + ('+vision' if self.vision else '')
+
+    def navigation_config(self):
+        """The navigation settings the run uses (parsed from the text that travelled with the spec)."""
+        return _navigation_from_text(self.navigation_text, self.navigation)
 
     @property
     def key(self) -> str:
@@ -200,6 +208,15 @@ class RunPayload:
     success: bool
 
 
+@functools.lru_cache(maxsize=16)
+def _navigation_from_text(text: str, name: str):
+    from uav4pe_navigation.config import load_navigation_config, parse_navigation_config
+    if not text:
+        return load_navigation_config(name)
+    import yaml
+    return parse_navigation_config(yaml.safe_load(text), name)
+
+
 @functools.lru_cache(maxsize=64)
 def _load_config_text(text: str, suffix: str, name: str):
     from uav4pe_mission_planner.config import load_config
@@ -214,20 +231,6 @@ def _load_map(name: str, text: str = '', source: str = ''):
     """A shipped map by name, or a user's map from its file text (as the worker received it)."""
     from uav4pe_environments.maps import load_map, parse_map
     return parse_map(text, source=source or name) if text else load_map(name)
-
-
-@functools.lru_cache(maxsize=16)
-def _load_navigation_text(text: str, name: str):
-    from uav4pe_navigation.config import load_navigation_config
-    with tempfile.TemporaryDirectory(prefix='uav4pe-nav-') as folder:
-        path = Path(folder) / f'{name}.yaml'
-        path.write_text(text, encoding='utf-8')
-        return load_navigation_config(path)
-
-
-def _navigation_settings(spec: 'RunSpec'):
-    """What the simulator takes as navigation: the preset name, or the settings parsed from the file's text."""
-    return _load_navigation_text(spec.navigation_text, spec.navigation) if spec.navigation_text else spec.navigation
 
 
 def csv_row(spec: RunSpec, exp_folder: str, mission: Dict[str, Any]) -> Dict[str, Any]:
@@ -257,7 +260,8 @@ def execute_run(spec: RunSpec) -> RunPayload:
         mission, log_path = mode.resolve()(spec, config, grid_map, Path(folder))
         log_bytes = Path(log_path).read_bytes() if Path(log_path).is_file() else b''
     # the name the log gets in the data folder, and the settings by their campaign name (not a temporary file's)
-    mission = dict(mission, eventLog=spec.log_path(Path('.')).name, navigationSettings=spec.navigation_label)
+    mission = dict(mission, eventLog=spec.log_path(Path('.')).name,
+                   navigationSettings=dataclasses.replace(spec, vision=spec.vision or mode.vision).navigation_label)
     row = csv_row(spec, Path(spec.exp_dir).name, mission)
     document = {'format': RESULT_FORMAT, 'run': spec.describe(), 'csv_row': row, 'mission': mission}
     return RunPayload(spec.key, json.dumps(document, indent=1, sort_keys=True) + '\n', zlib.compress(log_bytes, 6),
@@ -309,6 +313,7 @@ class ConfEntry:
     exp_dir: str         # relative: <type>/<conf>/Exp-<stamp>
     max_run_time_s: float
     seed_name: str = ''  # name the run seeds derive from (default: the configuration name)
+    navigation_copy: str = ''  # relative path of the navigation settings copy ('' = the shipped default preset)
 
 
 @dataclass
@@ -322,9 +327,8 @@ class Manifest:
     runs: int
     maps: List[str]
     confs: List[ConfEntry]
+    navigation: str = DEFAULT_NAVIGATION  # the navigation settings preset (name or file) every run uses
     path: Path = dataclasses.field(default=Path(), compare=False)
-    navigation: str = DEFAULT_NAVIGATION  # preset name or the stem of the settings file
-    navigation_copy: str = ''             # relative path of the settings file's copy ('' for a preset)
     vision: bool = False
     map_files: Dict[str, str] = dataclasses.field(default_factory=dict)  # map name -> relative path of its copy
     map_sources: Dict[str, str] = dataclasses.field(default_factory=dict)  # map name -> the file it came from
@@ -343,23 +347,28 @@ class Manifest:
         data['format'] = MANIFEST_FORMAT
         return json.dumps(data, indent=1) + '\n'
 
-    def _read(self, relative: str, what: str) -> str:
-        path = self.root / relative
-        try:
-            return path.read_text(encoding='utf-8')
-        except OSError as exc:
-            raise CampaignError(f'{path}: {what} copy unreadable: {exc.strerror}')
-
     def specs(self) -> Iterator[RunSpec]:
         """Every run, in the original's loop order (run outer, map inner), one configuration after another."""
-        navigation_text = self._read(self.navigation_copy, 'navigation settings') if self.navigation_copy else ''
-        map_texts = {name: self._read(copy, 'map file') for name, copy in self.map_files.items()}
+        map_texts = {}
+        for name, copy in self.map_files.items():
+            map_path = self.root / copy
+            try:
+                map_texts[name] = map_path.read_text(encoding='utf-8')
+            except OSError as exc:
+                raise CampaignError(f'{map_path}: map file copy unreadable: {exc.strerror}')
         for conf in self.confs:
             copy_path = self.root / conf.copy
             try:
                 text = copy_path.read_text(encoding='utf-8')
             except OSError as exc:
                 raise CampaignError(f'{copy_path}: configuration copy unreadable: {exc.strerror}')
+            navigation_text = ''
+            if conf.navigation_copy:
+                nav_path = self.root / conf.navigation_copy
+                try:
+                    navigation_text = nav_path.read_text(encoding='utf-8')
+                except OSError as exc:
+                    raise CampaignError(f'{nav_path}: navigation settings copy unreadable: {exc.strerror}')
             for run_index in range(self.runs):
                 for map_name in self.maps:
                     yield RunSpec(self.mode, self.experiment_type, conf.name, text, copy_path.suffix, map_name,
@@ -387,9 +396,8 @@ def load_manifest(path: Path) -> Manifest:
     try:
         confs = [ConfEntry(**entry) for entry in data['confs']]
         return Manifest(data['created'], data['mode'], data['experiment_type'], int(data['base_seed']),
-                        int(data['runs']), list(data['maps']), confs, path,
-                        str(data.get('navigation', DEFAULT_NAVIGATION)), str(data.get('navigation_copy', '')),
-                        bool(data.get('vision', False)), dict(data.get('map_files', {})),
+                        int(data['runs']), list(data['maps']), confs, str(data.get('navigation', DEFAULT_NAVIGATION)),
+                        path, bool(data.get('vision', False)), dict(data.get('map_files', {})),
                         dict(data.get('map_sources', {})))
     except (KeyError, TypeError) as exc:
         raise CampaignError(f'{path}: campaign manifest lacks or mistypes key {exc}')
@@ -424,19 +432,6 @@ def resolve_map_files(names: Sequence[str]) -> List[Tuple[str, Optional[Path]]]:
     return resolved
 
 
-def resolve_navigation(name_or_path: str) -> Tuple[str, Optional[Path]]:
-    """(settings name, file or None for a preset) of ``--navigation``, loaded and checked."""
-    from uav4pe_navigation.config import ConfigError, load_navigation_config
-    try:
-        load_navigation_config(name_or_path)
-    except ConfigError as exc:
-        raise CampaignError(f'--navigation: {exc}')
-    if is_file_argument(name_or_path, ('.yaml', '.yml')):
-        path = Path(name_or_path)
-        return path.stem, path
-    return name_or_path, None
-
-
 def resolve_conf(name_or_path: str):
     """(MissionConfig, source file) for a shipped configuration name or a YAML/INI file."""
     from uav4pe_mission_planner.config import ConfigError, config_dir, load_config, shipped_config_paths
@@ -460,23 +455,37 @@ def shipped_conf_names() -> List[str]:
     return [p.stem for p in shipped_config_paths()]
 
 
+def resolve_navigation(name_or_path: str) -> Path:
+    """The YAML file of a navigation settings preset name (shipped) or file, checked by loading it."""
+    from uav4pe_navigation.config import ConfigError, config_dir, load_navigation_config
+    try:
+        load_navigation_config(name_or_path)
+    except ConfigError as exc:
+        raise CampaignError(f'--navigation: {exc}')
+    path = Path(name_or_path)
+    return path if path.is_file() and path.suffix in ('.yaml', '.yml') else config_dir() / f'{name_or_path}.yaml'
+
+
 def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: int, mode: str, base_seed: int,
                   max_run_time_s: Optional[float], now: datetime.datetime, seed_name: str = '',
                   navigation: str = DEFAULT_NAVIGATION, vision: bool = False) -> Manifest:
-    """Validate everything, create the Exp folders with the configuration copies (and the copies of map and
-    navigation files), write the manifest.
+    """Validate everything, create the Exp folders with the configuration copies, write the manifest.
 
     ``seed_name`` replaces the configuration name in the seed derivation (a search gives every trial the same
-    seeds so that trials differ only by their parameters).
+    seeds so that trials differ only by their parameters). ``navigation`` is the navigation settings preset (a
+    shipped name such as ``navigation_as_run``, or a YAML file): recorded in the manifest, copied into every Exp
+    folder and sent with every run. ``vision``: the camera and the vision detector find the target. Map files
+    among ``maps`` are copied into ``<out>/inputs-<stamp>/`` and their text is sent with every run.
     """
     mode_info = mode_spec(mode)
+    navigation = str(navigation)
+    nav_source = resolve_navigation(navigation)
     if runs < 1:
         raise CampaignError(f'--runs must be at least 1, got {runs}')
     if max_run_time_s is not None and not max_run_time_s > 0:
         raise CampaignError(f'--max-run-time must be positive, got {max_run_time_s}')
     map_entries = resolve_map_files(maps)
     map_names = [name for name, _path in map_entries]
-    navigation_name, navigation_file = resolve_navigation(navigation)
     names = shipped_conf_names() if list(confs) == ['all'] else list(confs)
     if not names:
         raise CampaignError('--conf: give at least one configuration (a shipped name, a file, or all)')
@@ -498,24 +507,21 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
     for config, source in loaded:
         exp_dir = f'{mode_info.experiment_type}/{config.name}/Exp-{stamp}'
         copy = f'{exp_dir}/{config.name}{source.suffix}'
+        nav_copy = f'{exp_dir}/navigation-settings{nav_source.suffix}'
         (out / exp_dir).mkdir(parents=True, exist_ok=False)
         shutil.copyfile(source, out / copy)
+        shutil.copyfile(nav_source, out / nav_copy)
         run_time = max_run_time_s if max_run_time_s is not None else max(config.max_run_time_s)
-        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name))
-    inputs = f'inputs-{stamp}'
+        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name, nav_copy))
     map_files, map_sources = {}, {}
     for name, path in map_entries:
         if path is not None:
-            map_files[name] = f'{inputs}/{name}.map'
+            map_files[name] = f'inputs-{stamp}/{name}.map'
             map_sources[name] = str(path)
             write_bytes(out / map_files[name], path.read_bytes())
-    navigation_copy = ''
-    if navigation_file is not None:
-        navigation_copy = f'{inputs}/{navigation_file.name}'
-        write_bytes(out / navigation_copy, navigation_file.read_bytes())
     manifest = Manifest(stamp_time.isoformat(timespec='seconds'), mode, mode_info.experiment_type, int(base_seed),
-                        int(runs), map_names, entries, manifest_path, navigation_name, navigation_copy,
-                        bool(vision or mode_info.vision), map_files, map_sources)
+                        int(runs), map_names, entries, navigation, manifest_path, bool(vision or mode_info.vision),
+                        map_files, map_sources)
     write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
     return manifest
 

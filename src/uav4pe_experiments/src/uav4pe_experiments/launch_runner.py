@@ -69,11 +69,6 @@ def run_launch(spec, grid_map, workdir, launch_file: str, extra_args: Iterable[s
         map_path = workdir / ("%s.map" % spec.map_name)
         map_path.write_text(spec.map_text, encoding="utf-8")
         map_arg = str(map_path)
-    navigation_arg = getattr(spec, "navigation", "navigation")
-    if getattr(spec, "navigation_text", ""):  # a user's own navigation settings file
-        navigation_path = workdir / ("%s.yaml" % spec.navigation)
-        navigation_path.write_text(spec.navigation_text, encoding="utf-8")
-        navigation_arg = str(navigation_path)
     ros_home = workdir / "ros_home"
     ros_home.mkdir(exist_ok=True)
     log_path = workdir / ("%s.log" % label)
@@ -81,7 +76,11 @@ def run_launch(spec, grid_map, workdir, launch_file: str, extra_args: Iterable[s
     args = ["roslaunch", "uav4pe_navigation", launch_file, "conf:=%s" % conf_path,
             "map:=%s" % map_arg, "seed:=%d" % (int(spec.seed) % SEED_MODULUS),
             "max_run_time:=%s" % float(spec.max_run_time_s), "out:=%s" % workdir, "run_name:=run",
-            "navigation:=%s" % navigation_arg, "vision:=%s" % ("true" if getattr(spec, "vision", False) else "false")]
+            "vision:=%s" % ("true" if getattr(spec, "vision", False) else "false")]
+    if getattr(spec, "navigation_text", ""):  # the campaign's navigation settings, as the Exp folder's copy
+        nav_path = workdir / "navigation-settings.yaml"
+        nav_path.write_text(spec.navigation_text, encoding="utf-8")
+        args.append("navigation:=%s" % nav_path)
     args += list(extra_args)
     try:
         with open(log_path, "a") as log:

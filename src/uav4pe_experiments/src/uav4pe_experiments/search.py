@@ -243,7 +243,8 @@ def run_search(settings: SearchSettings, make_backend: Callable[[], Any],
     campaign.mode_spec(settings.mode)
     base_config, _ = campaign.resolve_conf(settings.base_conf)
     maps = campaign.resolve_maps(settings.maps)
-    navigation, _file = campaign.resolve_navigation(settings.navigation)
+    campaign.resolve_navigation(settings.navigation)   # checked once, before any trial
+    navigation = str(settings.navigation)
     space = settings.space if settings.space is not None else default_space()
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     settings.study_db.parent.mkdir(parents=True, exist_ok=True)
