@@ -53,7 +53,7 @@ def test_a_mission_that_ran_its_course_exits_0(tmp_path):
     result = _run(["simulation", "conf:=conf0", "max_run_time:=60", "vision:=false", "out:=%s" % out], tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "uav4pe-mission: mission completed (max_run_time after 60.0 s" in result.stdout
-    record = json.loads((out / "conf0_map-16A_seed0.result.json").read_text())
+    record = json.loads((out / "conf0_map-16A_seed0_60s.result.json").read_text())
     assert record["takeoffsCount"] >= 1 and record["notFlownReason"] is None
 
 
@@ -67,7 +67,7 @@ def test_a_mission_that_never_flew_exits_3_and_says_why(tmp_path):
     verdict = result.stderr.strip().splitlines()[-1]
     assert verdict.startswith("uav4pe-mission: mission NOT completed (max_run_time after 20.0 s")
     assert "the UAV never flew: offboard refused (mode stayed AUTO.LOITER)" in verdict
-    record = json.loads((out / "conf7.1_map-16A_seed0.result.json").read_text())
+    record = json.loads((out / "conf7.1_map-16A_seed0_20s.result.json").read_text())
     assert record["takeoffsCount"] == 0 and record["notFlownReason"].startswith("offboard refused")
 
 

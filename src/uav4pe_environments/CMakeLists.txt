@@ -7,7 +7,7 @@ catkin_python_setup()
 catkin_add_env_hooks(20.uav4pe_network SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)
 catkin_package()
 
-catkin_install_python(PROGRAMS scripts/camera scripts/emulator scripts/rosout
+catkin_install_python(PROGRAMS scripts/camera scripts/emulator scripts/rosout scripts/rviz_view
                       DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY maps ros_etc rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The uav4pe-* commands: devel/bin for the source tree, <prefix>/bin in an install space (both on PATH via setup.bash).

@@ -91,6 +91,9 @@ def test_outputs_that_cannot_be_written(work, tmp_path, where):
     run_bad(CLI + ['search', '--study-db', 'study.db', '--out', below + '.yaml', '--trials', '1', '--quiet'], work,
             '--out %s.yaml' % below)
     run_bad(SIM + ['--out', out, '--conf', 'conf0', '--max-run-time', '20'], work, '--out %s' % out)
+    run_bad(CLI + ['report', str(csv_path), '--out', out], work, '--out %s' % out)
+    run_bad(CLI + ['replay', '--out', out], work, '--out %s' % out)
+    run_bad(CLI + ['notebook', str(csv_path), '--out', below + '.ipynb'], work, '--out %s.ipynb' % below)
     run_bad([sys.executable, '-m', 'uav4pe_hardware.preflight', '--no-mocap', '--fcu-url',
              'udpin://127.0.0.1:9', '--out', below + '.json'], work, '--out %s.json' % below)
 

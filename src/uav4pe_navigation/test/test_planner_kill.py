@@ -40,25 +40,27 @@ def alive(pid):
         return False
 
 
-def read_result(path, timeout_wall_s):
-    """The result file once written; looked for even after the launch began to shut down (with the default
-    arguments the launch ends as soon as the navigation has written it)."""
+def read_result(out, timeout_wall_s):
+    """(path, record) of the run's result file once written; looked for even after the launch began to shut down
+    (with the default arguments the launch ends as soon as the navigation has written it)."""
+    import glob
     import json
     deadline = time.monotonic() + timeout_wall_s
     while time.monotonic() < deadline:
-        if os.path.exists(path):
-            with open(path) as handle:
-                return json.load(handle)
+        found = glob.glob(os.path.join(out, "*.result.json"))
+        if found:
+            with open(found[0]) as handle:
+                return found[0], json.load(handle)
         time.sleep(0.1)
-    raise AssertionError("no result file %s after %.0f s" % (path, timeout_wall_s))
+    raise AssertionError("no result file in %s after %.0f s" % (out, timeout_wall_s))
 
 
 class TestPlannerKill(unittest.TestCase):
     def test_sigkill_of_the_planner_lands_safe_and_ends_the_mission(self):
-        out, name = rospy.get_param("~out"), rospy.get_param("~result")
-        vehicle_node = rospy.get_param("~vehicle_node")
-        path = os.path.join(out, name)
-        remove_stale(path)
+        out, vehicle_node = rospy.get_param("~out"), rospy.get_param("~vehicle_node")
+        for stale in os.listdir(out) if os.path.isdir(out) else []:
+            if stale.endswith((".result.json", ".events.jsonl")):
+                remove_stale(os.path.join(out, stale))
         watch = MissionWatch()
         flying = watch.wait_for(lambda w: w.latest() is not None and w.latest().flight_state in AIRBORNE
                                 and w.latest().altitude_m > 0.8 and w.latest(), timeout_wall_s=240,
@@ -74,7 +76,7 @@ class TestPlannerKill(unittest.TestCase):
         self.assertTrue(alive(navigation) and alive(vehicle), "the navigation or %s stopped" % vehicle_node)
         # the last action came at most one period before the kill; the failsafe needs 3 periods of silence
         self.assertLess(hover.mission_time_s, killed_at + 4 * PERIOD_S + 1.0)
-        result = read_result(path, timeout_wall_s=240)
+        path, result = read_result(out, timeout_wall_s=240)
         self.assertEqual(result["endReason"], "planner_lost")
         self.assertGreater(result["plannerLostAt_s"], killed_at)
         self.assertEqual(result["unsafeEvents"], 0)

@@ -140,7 +140,7 @@ def test_end_conditions():
 
     executor = FakeExecutor()
     finished = []
-    rec = SimpleNamespace(sample=lambda position, battery: None,
+    rec = SimpleNamespace(sample=lambda position, battery, now_s=None: None,
                           finish=lambda *args, **options: finished.append(args + (options,)))
     loop = MissionLoop(executor, rec, 60.0)
     loop.apply_decision = lambda now_s, decision: None

@@ -128,9 +128,11 @@ def check_arguments(mode: str, values: Dict[str, str], defaults: Dict[str, Optio
     return setup, pathlib.Path(out)
 
 
-def result_path(setup, out: pathlib.Path, run_name: str) -> pathlib.Path:
-    """Where the navigation writes the result (uav4pe_navigation.recorder.MissionRecorder.write)."""
-    name = run_name or "%s_%s_seed%d" % (setup.conf_name, setup.grid.name, setup.seed)
+def result_path(setup, out: pathlib.Path, values: Dict[str, str], defaults: Dict[str, Optional[str]]) -> pathlib.Path:
+    """Where the navigation writes the result: ``run_name``, else the name the navigation node gives the run
+    (``MissionSetup.run_name``, from the same setup and planning period)."""
+    period = float(values.get("planning_period", defaults.get("planning_period") or 10.0))
+    name = values.get("run_name", "") or setup.run_name(period)
     return out / (name + ".result.json")
 
 
@@ -172,7 +174,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     except (ArgumentError, OSError) as err:
         print("%s: error: %s" % (prog, err), file=sys.stderr)
         return EXIT_BAD_ARGUMENTS
-    expected = result_path(setup, out, values.get("run_name", ""))
+    expected = result_path(setup, out, values, defaults)
     started = time.time()
     launch = subprocess.Popen(["roslaunch", "uav4pe_navigation", "%s.launch" % mode] + items, start_new_session=True)
     try:

@@ -17,6 +17,10 @@ The YAML mirrors the dataclasses (every key optional, defaults are the original 
     dynamics: {rate_hz: 50.0, w0_xy: 1.0, w0_z: 1.0, max_vel_xy: 2.5, max_vel_z: 1.0, auto_disarm_height_m: 0.2}
     target_detection: position # position: reaching the target cell finds the target (the original simulation)
                                # vision: the camera seeing the target marker finds it (the ROS modes' default)
+    execution: published       # published: a new command takes over at once (the paper)
+                               # as_run: the 2022 node's two threads sharing one flight-goal slot
+    command_timing: {start_s: 0.0, first_delay_s: 0.0}  # headless simulator: command k >= 1 at start_s + k *
+                               # period, the first at start_s + first_delay_s (the 2022 planner's start-up)
 
 Every numeric setting has a range (``RANGES`` below, inclusive), checked by the loader and by every
 ``NavigationConfig``; a value outside it is an error naming the file and the key path, e.g.
@@ -24,8 +28,9 @@ Every numeric setting has a range (``RANGES`` below, inclusive), checked by the 
 the floor of the emergency-landing reserve (:mod:`uav4pe_navigation.reserve`) and never below 0.10;
 ``battery_safety.reserve_margin`` (1.5, range 1..10) multiplies the estimated landing time.
 
-Shipped presets in the package's ``config/`` folder: ``navigation`` (the defaults) and ``navigation_as_run`` (the
-2022 behaviour: as-run strategy and the constant battery).
+Shipped presets in the package's ``config/`` folder: ``navigation`` (the defaults: the published behaviour) and
+``navigation_as_run`` (the 2022 behaviour: as-run strategy and execution, the 2022 command timing, the constant
+battery).
 """
 from __future__ import annotations
 
@@ -45,6 +50,9 @@ from uav4pe_environments.dynamics import DynamicsParams
 from uav4pe_navigation.strategy import STRATEGY_VARIANTS
 
 POSE_CELL_SOURCES = ("measured", "goal")
+# How commands are executed: "published" = as the paper describes (a new command takes over at once; executor.py),
+# "as_run" = as the 2022 navigation node ran them (two threads sharing one flight-goal slot; as_run_executor.py).
+EXECUTION_MODES = ("published", "as_run")
 # How the target is found: "position" = by reaching its cell (the original simulation), "vision" = by the camera
 # seeing its ArUco marker (uav4pe_vision; the executor's observe_vision).
 TARGET_DETECTION_MODES = ("position", "vision")
@@ -85,6 +93,8 @@ RANGES: Dict[str, Tuple[float, float]] = {
     "dynamics.max_vel_xy": (0.05, 20.0),
     "dynamics.max_vel_z": (0.05, 10.0),
     "dynamics.auto_disarm_height_m": (0.0, 5.0),
+    "command_timing.start_s": (0.0, 3600.0),
+    "command_timing.first_delay_s": (0.0, 600.0),
 }
 
 
@@ -150,6 +160,20 @@ class BatterySafety:
 
 
 @dataclasses.dataclass(frozen=True)
+class CommandTiming:
+    """When the planner's commands reach the navigation in the headless simulator (the ROS modes keep the planner
+    node's own schedule): command k >= 1 at ``start_s + k * period``, the first one ``first_delay_s`` after
+    ``start_s``. The defaults put the first command at t = 0 and the next ones a period apart."""
+
+    start_s: float = 0.0
+    first_delay_s: float = 0.0
+
+    def __post_init__(self):
+        if not (self.start_s >= 0 and self.first_delay_s >= 0):
+            raise ValueError("command_timing start_s and first_delay_s must be >= 0")
+
+
+@dataclasses.dataclass(frozen=True)
 class NavigationConfig:
     strategy: str = "paper"
     pose_cell: str = "measured"
@@ -160,6 +184,8 @@ class NavigationConfig:
     battery: BatteryParams = BatteryParams()
     dynamics: DynamicsParams = DynamicsParams()
     target_detection: str = "position"
+    execution: str = "published"
+    command_timing: CommandTiming = CommandTiming()
 
     def __post_init__(self):
         if self.strategy not in STRATEGY_VARIANTS:
@@ -168,6 +194,8 @@ class NavigationConfig:
             raise ValueError("pose_cell must be one of %s, got %r" % (", ".join(POSE_CELL_SOURCES), self.pose_cell))
         if not self.loop_rate_hz > 0:
             raise ValueError("loop_rate_hz must be positive")
+        if self.execution not in EXECUTION_MODES:
+            raise ValueError("execution must be one of %s, got %r" % (", ".join(EXECUTION_MODES), self.execution))
         if self.target_detection not in TARGET_DETECTION_MODES:
             raise ValueError("target_detection must be one of %s, got %r"
                              % (", ".join(TARGET_DETECTION_MODES), self.target_detection))

@@ -13,9 +13,13 @@ import os
 from typing import Any, Optional, Union
 
 from uav4pe_environments.maps import GridMap, load_map
-from uav4pe_mission_planner.config import load_config
+from uav4pe_mission_planner.config import MissionConfig, load_config
 
 from uav4pe_navigation.config import NavigationConfig, load_navigation_config
+
+
+DEFAULT_NAVIGATION = "navigation"
+DEFAULT_PLANNING_PERIOD_S = 10.0
 
 
 class MissionSetupError(ValueError):
@@ -50,19 +54,38 @@ class MissionSetup:
     seed: int
     max_run_time_s: float
 
+    def run_name(self, planning_period_s: float = DEFAULT_PLANNING_PERIOD_S) -> str:
+        """The run's file name stem: ``<conf>_<map>_seed<seed>`` and every setting that changes the result when it
+        is not the default: the navigation settings (``_navigation_as_run``, a file's stem), the target detection
+        override (``_vision``), a run length other than the configuration's (``_600s``) and a planning period
+        other than 10 s (``_period5s``). Two runs with different settings never share a name."""
+        parts = ["%s_%s_seed%d" % (self.conf_name, self.grid.name, self.seed)]
+        settings, _, detection = self.navigation_name.partition("+")
+        stem = os.path.splitext(os.path.basename(settings))[0]
+        if stem != DEFAULT_NAVIGATION:
+            parts.append(stem)
+        if detection:
+            parts.append(detection)
+        if self.config is None or self.max_run_time_s != default_max_run_time(self.config):
+            parts.append("%gs" % self.max_run_time_s)
+        if planning_period_s != DEFAULT_PLANNING_PERIOD_S:
+            parts.append("period%gs" % planning_period_s)
+        return "_".join(parts)
+
     @property
     def max_decisions(self) -> Optional[int]:
         """The planner's decision limit (its configuration's ``n_steps``; None without a configuration)."""
         return None if self.config is None else int(self.config.n_steps)
 
 
-def load_mission_setup(conf: Union[str, os.PathLike] = "conf7.1", map_name: Union[str, GridMap] = "map-16A",
+def load_mission_setup(conf: Union[str, os.PathLike, MissionConfig] = "conf7.1", map_name: Union[str, GridMap] = "map-16A",
                        seed: int = 0, max_run_time_s: Optional[float] = None,
                        navigation: Union[str, os.PathLike, NavigationConfig] = "navigation",
                        target_detection: str = "", with_planner_config: bool = True) -> MissionSetup:
     """Load and check everything a mission needs.
 
-    ``max_run_time_s`` None takes the configuration's run length. ``target_detection`` ("" = the settings' value)
+    ``conf`` is a configuration name or file, or a loaded ``MissionConfig``. ``max_run_time_s`` None takes the
+    configuration's run length. ``target_detection`` ("" = the settings' value)
     overrides the navigation settings' ``target_detection``. With ``with_planner_config`` false (a harness that
     brings its own policy) ``conf`` is only a name and ``max_run_time_s`` is required.
     """
@@ -86,7 +109,7 @@ def load_mission_setup(conf: Union[str, os.PathLike] = "conf7.1", map_name: Unio
     config = None
     conf_name = str(conf)
     if with_planner_config:
-        config = load_config(conf)
+        config = conf if isinstance(conf, MissionConfig) else load_config(conf)
         conf_name = config.name
         if max_run_time_s is None:
             max_run_time_s = default_max_run_time(config)

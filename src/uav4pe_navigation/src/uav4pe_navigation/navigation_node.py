@@ -28,14 +28,21 @@ Parameters
   (~failsafe_hover_s = 5) lands on the nearest safe cell. ~vision_rate_hz (0 = do not wait): the camera's frame
   rate; with vision detection the tick at or after each frame time waits up to ~vision_wait_s (5.0;
   ~first_vision_wait_s = 60) for that frame's results; after a timeout the node warns and stops waiting.
-  ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "").
+  ~out (str, "" = $ROS_HOME/runs): folder of the run's event log and result file. ~run_name (str, "" = the
+  conf, map and seed and every non-default setting that changes the result, ``MissionSetup.run_name``).
   ~run_type (str, "simulation"): the result's type ("simulation", "emulation" or "real"; the CSV's type column).
-The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, at the
-maximum run time, or when the planner was lost and the failsafe landed the UAV, after writing the event log and
-the result. Bad parameters (an ~out that cannot be written included) stop it at once, named, before anything flies.
+  ~end_launch (bool, false): at the mission's normal end, ask the roslaunch that started the node to shut down.
+  ~wait_for_recorder (str, ""): the rosbag recorder node (record:=true); the mission goes on past its first tick
+  once the recorder records (rosbag starts when the clock is past 0), so the bag holds the mission from 0.2 s.
+The node exits when the map is explored and the UAV landed, at the maximum run time, or when the planner was lost
+and the failsafe landed the UAV, after writing the event log and the result; with ~end_launch it first ends its
+launch the way Ctrl-C does, so a normal end prints no "REQUIRED process has died" banner (the node stays required:
+a navigation that dies still ends the launch, loudly). Bad parameters (an ~out that cannot be written included)
+stop it at once, named, before anything flies.
 """
 import os
 import queue
+import signal
 import sys
 import time
 
@@ -50,7 +57,7 @@ from visualization_msgs.msg import MarkerArray
 from uav4pe_environments.output_paths import check_output_folder
 from uav4pe_environments.schedule import Periodic
 from uav4pe_navigation import ros_conversions as conv
-from uav4pe_navigation.executor import ActionExecutor
+from uav4pe_navigation.as_run_executor import make_executor
 from uav4pe_navigation.inboxes import DecisionInbox, VisionInbox
 from uav4pe_navigation.mission import LoopSettings, MissionLoop
 from uav4pe_navigation.mission_setup import load_mission_setup
@@ -60,16 +67,20 @@ from uav4pe_navigation.ros_vehicle import RosEmulatorVehicle
 EVERY_SECOND = Periodic(1.0)  # the path and the rviz view
 
 
+RECORDER_WAIT_S = 30.0   # wall seconds the mission waits for its rosbag recorder to subscribe
+
+
 class NavigationNode:
     """Wires the mission loop to ROS; the loop runs in the main thread (`run`), callbacks only convert and queue."""
 
     def __init__(self, setup, settings, out_dir, run_name="", run_type="simulation"):
-        self.grid, self.out_dir, self.run_name = setup.grid, out_dir, run_name
+        self.grid, self.out_dir = setup.grid, out_dir
+        self.run_name = run_name or setup.run_name(settings.planning_period_s)
         self.vehicle = RosEmulatorVehicle(rospy.Publisher("~vehicle_command", VehicleCommand, queue_size=50))
         self.recorder = MissionRecorder(setup.conf_name, self.grid.name, setup.seed, setup.max_run_time_s,
                                         setup.nav_config.strategy, setup.nav_config.battery.model,
                                         setup.navigation_name, settings.planning_period_s, kind=run_type)
-        self.executor = ActionExecutor(self.grid, self.vehicle, setup.nav_config, emit=self.recorder.log)
+        self.executor = make_executor(self.grid, self.vehicle, setup.nav_config, emit=self.recorder.log)
         self.loop = MissionLoop(self.executor, self.recorder, setup.max_run_time_s, settings,
                                 max_decisions=setup.max_decisions, warn=rospy.logwarn)
         self.decisions = DecisionInbox(should_stop=rospy.is_shutdown)
@@ -138,12 +149,27 @@ class NavigationNode:
         if second:
             self.path.poses.append(conv.pose_stamped(state.position_enu_m, yaw_rad, stamp))
         if (second or changed) and self.pub_markers.get_num_connections() > 0:
-            self.pub_markers.publish(conv.mission_view(ex, self.grid, state, stamp))
+            self.pub_markers.publish(conv.mission_view(ex, self.grid, state, stamp, self.loop.last_decision))
         if second and self.pub_path.get_num_connections() > 0:
             self.path.header.stamp = stamp
             self.pub_path.publish(self.path)
 
-    def run(self):
+    def wait_for_recorder(self, node_name, timeout_s=RECORDER_WAIT_S):
+        """Hold the mission (the lock-step emulator waits for our first answer) until the rosbag recorder
+        ``node_name`` subscribes to the mission state, so the bag holds the mission from its start."""
+        deadline = time.monotonic() + timeout_s
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            # connected to us (rosbag subscribes to every recorded topic at once, when the clock is past 0)
+            if self.pub_state.impl.has_connection(node_name):
+                return True
+            time.sleep(0.05)
+        rospy.logwarn("navigation: the recorder %s did not subscribe within %.0f s; starting anyway"
+                      % (node_name, timeout_s))
+        return False
+
+    def run(self, recorder=""):
+        """The mission, tick by tick; with ``recorder`` (a rosbag node) it first waits for the recorder after the
+        first tick: rosbag subscribes only once the clock is valid (past 0), which in lock-step is the first tick."""
         self.pub_map.publish(conv.map_message(conv.live_grid(self.grid, self.executor), rospy.Time.now()))
         wall0 = time.perf_counter()
         reason, last = None, None
@@ -155,13 +181,18 @@ class NavigationNode:
             if last is not None and status.header.stamp <= last.header.stamp:
                 self.vehicle.resend_last()  # the emulator repeats a state until it has our answer to it
                 continue
+            if recorder and last is not None:
+                waited = time.perf_counter()
+                self.wait_for_recorder(recorder)
+                recorder = ""
+                wall0 += time.perf_counter() - waited   # the mission's wall time leaves the wait out
             last = status
             reason = self.tick(status)
         if reason is None:
             return None   # shut down from outside: no result
         result = self.loop.finish(self.loop.tick_time(last.header.stamp.to_sec()), reason, self.vehicle.armed_time_s,
                                   timing={"total_s": round(time.perf_counter() - wall0, 4)})
-        path = self.recorder.write(result, self.out_dir, self.run_name or None)
+        path = self.recorder.write(result, self.out_dir, self.run_name)
         rospy.loginfo("navigation: mission over (%s): %s; result %s" % (reason, result.summary(), path))
         print(result.summary(), flush=True)
         print("result: %s" % path, flush=True)
@@ -188,9 +219,31 @@ def main(argv=None):
         sys.stderr.write("navigation: %s\n" % err)
         return 1
     rospy.loginfo("navigation: %s, %s, up to %.0f s" % (setup.grid.name, setup.conf_name, setup.max_run_time_s))
-    result = node.run()
+    recorder = str(param("wait_for_recorder", ""))
+    result = node.run(recorder=rospy.resolve_name(recorder) if recorder else "")
+    if result is not None and param("end_launch", False):
+        end_launch()
     rospy.signal_shutdown("mission over")
     return 0 if result is not None else 1
+
+
+def end_launch(timeout_s=10.0):
+    """Ask the roslaunch that started this node to shut down (SIGINT, as Ctrl-C does) and wait until it stops this
+    node: a mission that ended normally then ends its launch without roslaunch's "REQUIRED process has died"
+    banner, which stays for a navigation that dies. Only a parent that is roslaunch itself is signalled."""
+    parent = os.getppid()
+    try:
+        with open("/proc/%d/cmdline" % parent, "rb") as handle:
+            command = handle.read().split(b"\0")
+    except OSError:
+        return False
+    if not any(os.path.basename(part.decode(errors="replace")) == "roslaunch" for part in command[:2]):
+        return False
+    os.kill(parent, signal.SIGINT)
+    deadline = time.monotonic() + timeout_s
+    while not rospy.is_shutdown() and time.monotonic() < deadline:
+        time.sleep(0.05)   # roslaunch's SIGINT to this node shuts rospy down
+    return True
 
 
 if __name__ == "__main__":
