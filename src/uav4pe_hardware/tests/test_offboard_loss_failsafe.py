@@ -16,6 +16,9 @@ from conftest import wait_for
 from uav4pe_hardware.px4_emulator import EmulatorConfig, Px4Emulator
 
 
+BRIDGE = "failsafe_test_bridge"   # the bridge node's name here (not the launch files' /mavlink)
+
+
 def _free_udp_port():
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         sock.bind(("127.0.0.1", 0))
@@ -29,7 +32,7 @@ class Navigation:
     def __init__(self, rospy):
         from uav4pe_msgs.msg import VehicleCommand
         self.msg_type = VehicleCommand
-        self.pub = rospy.Publisher("/mavlink/command", VehicleCommand, queue_size=10)
+        self.pub = rospy.Publisher("/%s/command" % BRIDGE, VehicleCommand, queue_size=10)
         self.started = time.monotonic()
         self._stop = threading.Event()
         self.thread = threading.Thread(target=self._run, daemon=True)
@@ -48,6 +51,7 @@ class Navigation:
     def stop(self):
         self._stop.set()
         self.thread.join()
+        self.pub.unregister()
 
 
 @pytest.fixture
@@ -55,7 +59,7 @@ def airborne(spawn, rospy_node):
     """The emulator (PX4's default parameters, speed 1) and the bridge node; the UAV hovering at 1.2 m."""
     px4_port, bridge_port = _free_udp_port(), _free_udp_port()
     emulator = Px4Emulator(EmulatorConfig(url="udp://127.0.0.1:%d@127.0.0.1:%d" % (px4_port, bridge_port))).start()
-    bridge = spawn(sys.executable, "-m", "uav4pe_hardware.mavlink_bridge_node", "__name:=mavlink",
+    bridge = spawn(sys.executable, "-m", "uav4pe_hardware.mavlink_bridge_node", "__name:=" + BRIDGE,
                    "_fcu_url:=udp://127.0.0.1:%d@127.0.0.1:%d" % (bridge_port, px4_port), "_publish_clock:=false",
                    stdout=open(os.devnull, "w"))
     navigation = None
@@ -69,6 +73,9 @@ def airborne(spawn, rospy_node):
         if navigation is not None:
             navigation.stop()
         emulator.stop()
+        # its private parameters stay on the session's master: do not let them reach another test's bridge
+        if rospy_node.has_param("/" + BRIDGE):
+            rospy_node.delete_param("/" + BRIDGE)
 
 
 def _failsafe_sequence(emulator, lost_at, earliest_hold_s):
