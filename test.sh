@@ -9,10 +9,12 @@ rc=0
 echo "== catkin_lint --strict"
 catkin_lint -W2 --strict -q src || rc=1
 mapfile -t rostests < <(find src -path '*/test/*.test' | sort)
+free_udp_port() { python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 for t in "${rostests[@]}"; do
   pkg=$(basename "$(dirname "$(dirname "$t")")")
   echo "== rostest $pkg $(basename "$t")"
-  rostest "$pkg" "$(basename "$t")" || rc=1
+  # MAVLink ports of the emulation rostests (PX4 SITL's fixed 14540/14580 otherwise): two test runs side by side
+  UAV4PE_TEST_FCU_PORT=$(free_udp_port) UAV4PE_TEST_PX4_PORT=$(free_udp_port) rostest "$pkg" "$(basename "$t")" || rc=1
 done
 echo "== pytest"
 # Two workers (pytest-xdist): every integration test has its own ROS master on a free port, so they run side by

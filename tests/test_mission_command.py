@@ -16,6 +16,13 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 COMMAND = [str(ROOT / "uav4pe"), "mission"]
 
 
+def _free_udp_port():
+    import socket
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
 def _env(tmp_path):
     return dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % free_port(), ROS_HOME=str(tmp_path / "home"))
 
@@ -61,7 +68,10 @@ def test_a_mission_that_never_flew_exits_3_and_says_why(tmp_path):
     """The autopilot refuses OFFBOARD (an offboard-loss timeout of 0 s: no setpoint is ever recent enough), so the
     UAV never arms; the result says so and the command exits 3 (plain roslaunch exited 0 with 0 take-offs)."""
     out = tmp_path / "out"
+    fcu, px4 = _free_udp_port(), _free_udp_port()
     result = _run(["emulation", "speed:=4", "max_run_time:=20", "vision:=false", "out:=%s" % out,
+                   "fcu_url:=udp://127.0.0.1:%d@127.0.0.1:%d" % (fcu, px4),
+                   "emulator_url:=udp://127.0.0.1:%d@127.0.0.1:%d" % (px4, fcu),
                    "emulator_args:=--param COM_OF_LOSS_T=0"], tmp_path)
     assert result.returncode == 3, (result.returncode, result.stderr[-3000:])
     verdict = result.stderr.strip().splitlines()[-1]

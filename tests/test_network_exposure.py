@@ -39,6 +39,12 @@ def test_env_sets_loopback_unless_the_user_chose_an_address():
     assert _env_after_sourcing({"ROS_ETC_DIR": "/etc/ros"})["ROS_ETC_DIR"] == env["ROS_ETC_DIR"]
 
 
+def free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
 def listening(root):
     """(process name, address, port, kind) of every listening TCP socket and bound UDP socket in the tree."""
     found = set()
@@ -67,9 +73,14 @@ def listening(root):
 def test_a_launch_with_default_arguments_listens_on_loopback_only(tmp_path, launch_file, nodes):
     port = free_port()
     env = dict(CLEAN, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_HOME=str(tmp_path / "ros_home"))
-    proc = subprocess.Popen([str(ROOT / "uav4pe"), "roslaunch", "-p", str(port), "uav4pe_navigation", launch_file,
-                             "out:=%s" % tmp_path], cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
+    args = ["out:=%s" % tmp_path]
+    if launch_file == "emulation.launch":  # PX4 SITL's fixed ports, moved so that two test runs can share the machine
+        fcu, px4 = free_udp_port(), free_udp_port()
+        args += ["fcu_url:=udp://127.0.0.1:%d@127.0.0.1:%d" % (fcu, px4),
+                 "emulator_url:=udp://127.0.0.1:%d@127.0.0.1:%d" % (px4, fcu)]
+    proc = subprocess.Popen([str(ROOT / "uav4pe"), "roslaunch", "-p", str(port), "uav4pe_navigation", launch_file]
+                            + args, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
     try:
         root = psutil.Process(proc.pid)
 
