@@ -19,7 +19,7 @@ SELF="$ROOT/tests/$(basename "${BASH_SOURCE[0]}")"
 PACKAGES=(uav4pe_msgs uav4pe_environments uav4pe_mission_planner uav4pe_vision uav4pe_hardware uav4pe_navigation
           uav4pe_experiments)
 COMMANDS=(uav4pe-sim uav4pe-experiments uav4pe-config uav4pe-preflight uav4pe-px4-emulator uav4pe-planner-bench
-          uav4pe-gazebo-world)
+          uav4pe-gazebo-world uav4pe-mission)
 say() { printf 'install-check: %s\n' "$*"; }
 die() { printf 'install-check: FAILED: %s\n' "$*" >&2; exit 1; }
 now() { date +%s.%N; }
