@@ -9,11 +9,13 @@
   <arg name="camera_info" default="/camera/camera_info" doc="sensor_msgs/CameraInfo topic of the camera"/>
   <arg name="pose" default="/uavasr/pose" doc="geometry_msgs/PoseStamped of the UAV in the map frame"/>
   <arg name="config" default="$(find uav4pe_vision)/config/vision.yaml" doc="vision settings (YAML)"/>
+  <arg name="surface" default="" doc="a camera's colour calibration (python -m uav4pe_vision.calibrate --write FILE), loaded over config"/>
   <arg name="max_frame_age_s" default="0.5" doc="drop frames older than this (ROS time); raise it for fast sim time"/>
   <arg name="output" default="log" doc="screen | log"/>
 
   <node pkg="uav4pe_vision" type="vision" name="uav4pe_vision" output="$(arg output)">
     <rosparam command="load" file="$(arg config)"/>
+    <rosparam if="$(eval arg('surface') != '')" command="load" file="$(arg surface)"/>
     <param name="transport" value="$(arg transport)"/>
     <param name="max_frame_age_s" value="$(arg max_frame_age_s)"/>
     <remap from="image" to="$(arg image)"/>

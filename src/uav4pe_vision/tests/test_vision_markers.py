@@ -1,7 +1,8 @@
 """ArUco detection and marker ground position on emulated views: the rates the issue asks for, and the edge cases.
 
 The rates are printed (run with -s to see them) and asserted against floors well under what the benchmark measures
-(all 1.00 except the partial views), so a regression shows without the test being flaky.
+(all 1.00 except the partial views and the two strongest blurs at 1.2 m), so a regression shows without the test
+being flaky. At real camera sizes the detector is held against OpenCV's default parameters on the same frames.
 """
 import math
 
@@ -12,9 +13,10 @@ from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_environments.camera_model import CameraPose, ground_to_image_homography
 from uav4pe_environments.maps import load_map
 from uav4pe_environments.geometry import cell_to_world
-from uav4pe_vision.evaluation import Scenario, format_results, run_scenarios, standard_scenarios
-from uav4pe_vision.markers import (MarkerConfig, MarkerDetection, MarkerDetector, locate_marker,
-                                   plausible_size)
+from uav4pe_vision.evaluation import (OpenCvDefaultDetector, Scenario, compare_scenarios, format_comparison,
+                                     format_results, motion_blur, run_scenarios, standard_scenarios)
+from uav4pe_vision.markers import (MarkerConfig, MarkerDetection, MarkerDetector, locate_marker, plausible_size,
+                                   threshold_windows_px)
 from uav4pe_vision.pipeline import VisionPipeline
 
 HALF_CELL_M = 0.125
@@ -46,7 +48,7 @@ def test_marker_fully_in_view_is_detected_at_both_altitudes(scenario_results, al
 
 
 @pytest.mark.parametrize("altitude", ["1.2m", "0.7m"])
-@pytest.mark.parametrize("degradation", ["noise20", "blur1.5", "dark0.4", "bright1.6"])
+@pytest.mark.parametrize("degradation", ["noise20", "blur0.6%", "dark0.4", "bright1.6"])
 def test_detection_survives_noise_blur_and_brightness_changes(scenario_results, degradation, altitude):
     assert scenario_results["%s %s" % (degradation, altitude)].rate >= 0.9
 
@@ -133,6 +135,8 @@ def test_grey_images_and_bad_inputs():
 def test_scenario_validation():
     with pytest.raises(ValueError, match="placement"):
         Scenario("x", 1.0, placement="sideways")
+    with pytest.raises(ValueError, match="must be >= 0"):
+        Scenario("x", 1.0, motion_blur_rate=-0.01)
 
 
 def test_a_rotated_camera_mount_still_places_the_marker(grid_map):
@@ -147,3 +151,65 @@ def test_a_rotated_camera_mount_still_places_the_marker(grid_map):
     wrong = CameraPose(pose.x_m, pose.y_m, pose.z_m, pose.yaw_rad)
     misplaced = VisionPipeline(rotated.camera).process(rotated.render(pose), wrong).target
     assert misplaced is None or math.hypot(misplaced.x_m - x, misplaced.y_m - y) > 0.05
+
+
+@pytest.mark.parametrize("size", [(256, 192), (640, 480), (1280, 720)])
+def test_at_every_camera_size_the_detector_finds_every_marker_opencvs_defaults_find(grid_map, size):
+    # The same frames through both detectors (compare_scenarios), every scenario of the project, including the
+    # blurs that 256x192-tuned windows lost at these sizes (Gaussian 0.8 % and motion 4 % of the width).
+    camera = DownwardCamera.from_grid_map(grid_map, CameraConfig(width_px=size[0], height_px=size[1]),
+                                          np.random.default_rng(7))
+    (row, col), = grid_map.target_cells()
+    ours = VisionPipeline(camera.camera)
+    defaults = VisionPipeline(camera.camera, detector=OpenCvDefaultDetector())
+    tuned, reference = compare_scenarios(camera, [ours, defaults], cell_to_world(row, col), (row, col),
+                                         standard_scenarios(), 5, seed=11)
+    print("\n%dx%d\n%s" % (size + (format_comparison(tuned, reference),)))
+    for a, b in zip(tuned, reference):
+        assert a.detected >= b.detected, (a, b)
+        assert a.false_fixes == 0 and (a.detected == 0 or a.max_error_m < 0.02), a
+    rates = {r.scenario.name: r.rate for r in tuned}
+    for name in ("full", "noise20", "blur0.6%", "dark0.4", "bright1.6"):
+        assert rates[name + " 1.2m"] == rates[name + " 0.7m"] == 1.0, name
+    assert rates["blur0.8% 0.7m"] == rates["motion4% 0.7m"] == 1.0
+
+
+def test_threshold_windows_are_fractions_of_the_searched_width():
+    config = MarkerConfig()
+    assert threshold_windows_px(config, 256) == (3, 23, 10)  # OpenCV's 3, 13, 23 at the emulator's 256 px
+    assert threshold_windows_px(config, 320) == (3, 29, 12)  # what a reduced 640 or 1280 px frame gets
+    low, high, step = threshold_windows_px(config, 1280)
+    assert (low, high) == (15, 115) and low % 2 == high % 2 == 1 and step % 2 == 0
+    assert threshold_windows_px(MarkerConfig(threshold_window_count=1), 1280) == (15, 15, 1)
+    assert threshold_windows_px(config, 64) == (3, 5, 2)  # never below OpenCV's smallest window
+    assert threshold_windows_px(MarkerConfig(threshold_window_max_rate=0.012), 64) == (3, 3, 1)
+
+
+def test_a_large_image_is_searched_reduced_and_its_corners_are_refined_at_full_size(grid_map):
+    # A 1280x960 view is searched at 320x240; the corners come back in full-image pixels, refined there: within
+    # 4 px (3.7 mm on the ground at 0.9 m, 2 % of the marker's 216 px side) of the true corners, and closer than
+    # the reduced search's own corners scaled up.
+    (row, col), = grid_map.target_cells()
+    x, y = cell_to_world(row, col)
+    camera = DownwardCamera(grid_map.cells, 0.25, (8, 8), CameraConfig(width_px=1280, height_px=960, noise_std=0.0))
+    pose = camera.pose(x + 0.1, y - 0.05, 0.9, 0.4)
+    h = ground_to_image_homography(camera.camera, pose)
+    corners_world = np.array([[x + 0.1, y + 0.1], [x + 0.1, y - 0.1], [x - 0.1, y - 0.1], [x - 0.1, y + 0.1]])
+    projected = (h @ np.column_stack([corners_world, np.ones(4)]).T).T
+    truth = projected[:, :2] / projected[:, 2:]
+    image = camera.render(pose)
+    errors = {}
+    for subpixel in (True, False):
+        detections = MarkerDetector(MarkerConfig(subpixel=subpixel)).detect(image)
+        assert [d.marker_id for d in detections] == [0]
+        errors[subpixel] = np.abs(detections[0].corners_px - truth).max()
+    assert errors[True] < 4.0 and errors[True] < errors[False], errors
+
+
+def test_motion_blur_keeps_its_length_and_brightness():
+    image = np.zeros((41, 41), np.uint8)
+    image[20, 20] = 200
+    smeared = motion_blur(image, 11.0, 0.0)
+    assert int(smeared.sum()) == pytest.approx(200, abs=12)
+    row = smeared[20]
+    assert np.count_nonzero(row) in (11, 12, 13) and np.count_nonzero(smeared[:18]) == 0

@@ -81,10 +81,20 @@ def test_jpeg_round_trip_and_corrupt_payloads():
         image_from_compressed(b"")
 
 
-def test_benchmark_prints_render_and_detection_times(capsys):
-    assert bench.main(["--frames", "20"]) == 0
+def test_benchmark_prints_render_and_detection_times_per_image_size(capsys):
+    assert bench.main(["--frames", "10", "--sizes", "256x192", "640x480", "--cpu"]) == 0
     out = capsys.readouterr().out
-    for label in ("render", "detect (whole pipeline)", "surface type", "aruco"):
-        line = next(l for l in out.splitlines() if l.strip().startswith(label))
-        assert float(line.split("mean")[1].split()[0]) > 0.0
-    assert "target found in" in out
+    assert "CPU time" in out
+    sections = out.split("\n== ")[1:]
+    assert [s.split()[0] for s in sections] == ["256x192", "640x480"]
+    for section in sections:
+        for label in ("render", "detect (whole pipeline)", "surface type", "aruco", "aruco, OpenCV defaults"):
+            line = next(l for l in section.splitlines() if l.strip().startswith(label))
+            assert float(line.split("mean")[1].split()[0]) > 0.0
+        assert "10 frames; target found in" in section
+
+
+def test_benchmark_rejects_a_bad_image_size(capsys):
+    with pytest.raises(SystemExit):
+        bench.main(["--sizes", "640by480"])
+    assert "image size '640by480': expected WIDTHxHEIGHT" in capsys.readouterr().err

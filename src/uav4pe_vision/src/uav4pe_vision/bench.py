@@ -1,13 +1,16 @@
-"""Benchmark of the camera renderer and the vision core at the default image size, plus detection rates.
+"""Benchmark of the camera renderer and the vision core at several image sizes, plus detection rates.
 
-    python -m uav4pe_vision.bench [--map map-16A] [--frames 400] [--rates] [--rate-frames 100] [--seed 0]
-                                  [--threads N]
+    python -m uav4pe_vision.bench [--map map-16A] [--sizes 256x192 640x480 1280x720] [--frames 200] [--rates]
+                                  [--rate-frames 30] [--seed 0] [--threads N | --cpu]
 
 The views follow a lawn-mower sweep of the map at the exploring altitude (1.2 m) and a descent over the target to
-the inspecting altitude (0.7 m), at changing yaw. It prints the per-frame time of rendering (the emulator's
-camera, with its pixel noise) and of detection (the whole `VisionPipeline.process`: surface type, ArUco, ground
-fixes) and of its two parts, as mean, median and 95th percentile in milliseconds. The goal is under 5 ms each.
-With --rates it also prints the detection rates of uav4pe_vision.evaluation's standard scenarios.
+the inspecting altitude (0.7 m), at changing yaw. For each image size (the emulated camera keeps its field of view)
+it prints the per-frame time of rendering (the emulator's camera, with its pixel noise), of detection (the whole
+`VisionPipeline.process`: surface type, ArUco, ground fixes), of its two parts, and of OpenCV's ArUco detector with
+its default parameters on the same frames, as mean, median and 95th percentile in milliseconds (wall time, or with
+--cpu the CPU time of one OpenCV thread, which other load on a shared machine does not inflate). With --rates it
+also prints the detection rates of uav4pe_vision.evaluation's standard scenarios at each size, beside those of
+OpenCV's default detector.
 """
 import argparse
 import math
@@ -21,10 +24,12 @@ from uav4pe_environments.camera import CameraConfig, DownwardCamera
 from uav4pe_environments.camera_model import CameraPose
 from uav4pe_environments.maps import MapError, load_map
 from uav4pe_environments.geometry import cell_to_world
-from uav4pe_vision.evaluation import format_results, run_scenarios, standard_scenarios
+from uav4pe_vision.evaluation import OpenCvDefaultDetector, compare_scenarios, format_comparison, standard_scenarios
 from uav4pe_vision.markers import MarkerDetector
 from uav4pe_vision.pipeline import VisionPipeline
 from uav4pe_vision.surface import classify_surface
+
+DEFAULT_SIZES = ("256x192", "640x480", "1280x720")
 
 
 def sweep_poses(camera: DownwardCamera, grid_map, frames: int) -> List[CameraPose]:
@@ -48,13 +53,13 @@ def sweep_poses(camera: DownwardCamera, grid_map, frames: int) -> List[CameraPos
     return poses
 
 
-def time_per_frame(function: Callable, items: Sequence) -> np.ndarray:
-    """Milliseconds of `function(item)` for each item."""
+def time_per_frame(function: Callable, items: Sequence, clock: Callable[[], float] = time.perf_counter) -> np.ndarray:
+    """Milliseconds of `function(item)` for each item, on `clock` (wall time by default)."""
     times = np.empty(len(items))
     for i, item in enumerate(items):
-        start = time.perf_counter()
+        start = clock()
         function(item)
-        times[i] = (time.perf_counter() - start) * 1e3
+        times[i] = (clock() - start) * 1e3
     return times
 
 
@@ -63,56 +68,90 @@ def _line(name: str, times_ms: np.ndarray) -> str:
         name, times_ms.mean(), np.median(times_ms), np.percentile(times_ms, 95))
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--map", default="map-16A", help="map name or .map file (default map-16A)")
-    parser.add_argument("--frames", type=int, default=400, help="frames to time (default 400)")
-    parser.add_argument("--rates", action="store_true", help="also print the detection rates of the scenarios")
-    parser.add_argument("--rate-frames", type=int, default=100, help="frames per scenario for --rates")
-    parser.add_argument("--seed", type=int, default=0, help="seed of textures, noise and scenario poses")
-    parser.add_argument("--threads", type=int, default=0,
-                        help="OpenCV worker threads (cv2.setNumThreads); 0 keeps OpenCV's default")
-    args = parser.parse_args(argv)
-    if args.frames < 10 or args.rate_frames < 1 or args.threads < 0:
-        parser.error("--frames must be >= 10, --rate-frames >= 1 and --threads >= 0")
-    if args.threads:
-        cv2.setNumThreads(args.threads)
-    try:
-        grid_map = load_map(args.map)
-    except MapError as err:
-        parser.error(str(err))
+def parse_size(text: str):
+    """'640x480' -> (640, 480); ValueError otherwise."""
+    width, sep, height = text.lower().partition("x")
+    if not sep or not width.isdigit() or not height.isdigit() or int(width) < 16 or int(height) < 16:
+        raise ValueError("image size %r: expected WIDTHxHEIGHT, both at least 16 (for example 640x480)" % text)
+    return int(width), int(height)
 
-    config = CameraConfig()
+
+def bench_size(grid_map, width: int, height: int, frames: int, seed: int,
+               clock: Callable[[], float] = time.perf_counter) -> dict:
+    """Time rendering and detection of `frames` sweep views at one image size; the timings in ms per frame."""
+    config = CameraConfig(width_px=width, height_px=height)
     start = time.perf_counter()
-    camera = DownwardCamera.from_grid_map(grid_map, config, np.random.default_rng(args.seed))
+    camera = DownwardCamera.from_grid_map(grid_map, config, np.random.default_rng(seed))
     build_s = time.perf_counter() - start
     pipeline = VisionPipeline(camera.camera)
     detector = MarkerDetector(pipeline.config.markers)
-    poses = sweep_poses(camera, grid_map, args.frames)
-    print("map %s, image %dx%d, hfov %.3f rad, OpenCV %s (%d threads); texture built in %.2f s"
-          % (grid_map.name, config.width_px, config.height_px, config.hfov_rad, cv2.__version__,
-             cv2.getNumThreads(), build_s))
+    reference = OpenCvDefaultDetector(pipeline.config.markers.dictionary)
+    poses = sweep_poses(camera, grid_map, frames)
     for pose in poses[:10]:  # warm-up: first calls allocate
         pipeline.process(camera.render(pose), pose)
-    render_ms = time_per_frame(camera.render, poses)
-    frames = [camera.render(p) for p in poses]
-    detect_ms = time_per_frame(lambda i: pipeline.process(frames[i], poses[i]), range(len(poses)))
-    surface_ms = time_per_frame(classify_surface, frames)
-    aruco_ms = time_per_frame(detector.detect, frames)
-    found = sum(pipeline.process(f, p).target is not None for f, p in zip(frames, poses))
-    print(_line("render", render_ms))
-    print(_line("detect (whole pipeline)", detect_ms))
-    print(_line("  surface type", surface_ms))
-    print(_line("  aruco", aruco_ms))
-    print("%d frames; target found in %d of them" % (len(poses), found))
-    if args.rates:
-        targets = grid_map.target_cells()
-        if not targets:
-            parser.error("map %s has no target cell; --rates needs one" % grid_map.name)
-        row, col = targets[0]
-        xy = cell_to_world(row, col, grid_map.cell_size_m, tuple(grid_map.start_cell))
-        results = run_scenarios(camera, pipeline, xy, (row, col), standard_scenarios(), args.rate_frames, args.seed)
-        print(format_results(results))
+    render_ms = time_per_frame(camera.render, poses, clock)
+    images = [camera.render(p) for p in poses]
+    return {"camera": camera, "pipeline": pipeline, "build_s": build_s, "render": render_ms,
+            "detect": time_per_frame(lambda i: pipeline.process(images[i], poses[i]), range(len(poses)), clock),
+            "surface": time_per_frame(classify_surface, images, clock),
+            "aruco": time_per_frame(detector.detect, images, clock),
+            "aruco_defaults": time_per_frame(reference.detect, images, clock),
+            "found": sum(pipeline.process(f, p).target is not None for f, p in zip(images, poses))}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--map", default="map-16A", help="map name or .map file (default map-16A)")
+    parser.add_argument("--sizes", nargs="+", default=list(DEFAULT_SIZES), metavar="WxH",
+                        help="image sizes (default %s)" % " ".join(DEFAULT_SIZES))
+    parser.add_argument("--frames", type=int, default=200, help="frames to time per size (default 200)")
+    parser.add_argument("--rates", action="store_true",
+                        help="also print the detection rates of the scenarios, against OpenCV's default detector")
+    parser.add_argument("--rate-frames", type=int, default=30, help="frames per scenario for --rates (default 30)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of textures, noise and scenario poses")
+    parser.add_argument("--threads", type=int, default=0,
+                        help="OpenCV worker threads (cv2.setNumThreads); 0 keeps OpenCV's default")
+    parser.add_argument("--cpu", action="store_true",
+                        help="time on this thread's CPU clock with one OpenCV thread, so that other load on the "
+                             "machine does not count (the default is wall time)")
+    args = parser.parse_args(argv)
+    if args.cpu:
+        if args.threads not in (0, 1):
+            parser.error("--cpu runs OpenCV on one thread; leave --threads out")
+        args.threads = 1
+    if args.frames < 10 or args.rate_frames < 1 or args.threads < 0:
+        parser.error("--frames must be >= 10, --rate-frames >= 1 and --threads >= 0")
+    try:
+        sizes = [parse_size(text) for text in args.sizes]
+        grid_map = load_map(args.map)
+    except (ValueError, MapError) as err:
+        parser.error(str(err))
+    if args.rates and not grid_map.target_cells():
+        parser.error("map %s has no target cell; --rates needs one" % grid_map.name)
+    if args.threads:
+        cv2.setNumThreads(args.threads)
+    clock = time.thread_time if args.cpu else time.perf_counter
+    print("map %s, hfov %.3f rad, OpenCV %s (%d threads), %d frames per size, %s time"
+          % (grid_map.name, CameraConfig().hfov_rad, cv2.__version__, cv2.getNumThreads(), args.frames,
+             "CPU" if args.cpu else "wall"))
+    for width, height in sizes:
+        timing = bench_size(grid_map, width, height, args.frames, args.seed, clock)
+        print("\n== %dx%d (texture built in %.2f s)" % (width, height, timing["build_s"]))
+        print(_line("render", timing["render"]))
+        print(_line("detect (whole pipeline)", timing["detect"]))
+        print(_line("  surface type", timing["surface"]))
+        print(_line("  aruco", timing["aruco"]))
+        print(_line("aruco, OpenCV defaults", timing["aruco_defaults"]))
+        print("%d frames; target found in %d of them" % (args.frames, timing["found"]))
+        if args.rates:
+            (row, col) = grid_map.target_cells()[0]
+            xy = cell_to_world(row, col, grid_map.cell_size_m, tuple(grid_map.start_cell))
+            camera, pipeline = timing["camera"], timing["pipeline"]
+            reference = VisionPipeline(camera.camera, pipeline.config,
+                                       OpenCvDefaultDetector(pipeline.config.markers.dictionary))
+            ours, defaults = compare_scenarios(camera, [pipeline, reference], xy, (row, col), standard_scenarios(),
+                                               args.rate_frames, args.seed)
+            print(format_comparison(ours, defaults))
     return 0
 
 

@@ -13,9 +13,11 @@ Keys (all optional; the defaults are the emulator's camera and the calibrated th
     camera_offset_body_m: [0, 0, 0]    camera position in the body frame (FLU)
     camera_yaw_body_rad: 0.0           camera rotation about the body's vertical axis (0: image top = forward)
     ground_z_m: 0.0, cell_size_m: 0.25, start_cell: [8, 8]   the ground plane and the map grid of the fixes
-    surface: {roi_fraction, dangerous_min_fraction, safe_min_fraction,
-              red: [hue_low, hue_high, saturation_min, value_min], green: [...]}
-    markers: {dictionary, target_id, marker_length_m, size_tolerance, min_perimeter_rate, subpixel}
+    surface: {roi_fraction, dangerous_min_fraction, safe_min_fraction, analysis_width_px,
+              red: {hue: [low, high], saturation: [min, max], value: [min, max]}, green: {...}}
+    markers: {dictionary, target_id, marker_length_m, size_tolerance, subpixel, min_perimeter_rate,
+              detection_width_px, threshold_window_min_rate, threshold_window_max_rate, threshold_window_count}
+(uav4pe_vision.surface.SurfaceConfig and uav4pe_vision.markers.MarkerConfig say what each one means.)
 """
 from dataclasses import dataclass, fields
 from typing import Any, Mapping, Tuple
@@ -65,12 +67,10 @@ def _mapping(value: Any, where: str) -> Mapping:
 
 
 def _box(value: Any, where: str) -> HsvBox:
-    if not isinstance(value, (list, tuple)) or len(value) != 4:
-        raise VisionConfigError("%s: expected [hue_low, hue_high, saturation_min, value_min], got %r" % (where, value))
     try:
-        return HsvBox(*[_number(v, where, int) for v in value])
+        return HsvBox.from_mapping(value, where)
     except ValueError as err:
-        raise VisionConfigError("%s: %s" % (where, err)) from None
+        raise VisionConfigError(str(err)) from None
 
 
 def load_settings(params: Mapping, source: str = "parameters") -> Tuple[NodeSettings, VisionConfig]:
@@ -116,13 +116,16 @@ def load_settings(params: Mapping, source: str = "parameters") -> Tuple[NodeSett
             surface_kwargs[key] = _box(value, where)
         elif key in ("roi_fraction", "dangerous_min_fraction", "safe_min_fraction"):
             surface_kwargs[key] = _number(value, where)
+        elif key == "analysis_width_px":
+            surface_kwargs[key] = _number(value, where, int)
         else:
-            raise VisionConfigError("%s: unknown key (known: red, green, roi_fraction, dangerous_min_fraction, "
-                                    "safe_min_fraction)" % where)
+            raise VisionConfigError("%s: unknown key (known: analysis_width_px, dangerous_min_fraction, green, red, "
+                                    "roi_fraction, safe_min_fraction)" % where)
     marker_params = _mapping(params.get("markers", {}), "%s: markers" % source)
     marker_kwargs = {}
     kinds = {"dictionary": str, "target_id": int, "marker_length_m": float, "size_tolerance": float,
-             "min_perimeter_rate": float, "subpixel": bool}
+             "min_perimeter_rate": float, "subpixel": bool, "detection_width_px": int,
+             "threshold_window_min_rate": float, "threshold_window_max_rate": float, "threshold_window_count": int}
     for key, value in marker_params.items():
         where = "%s: markers.%s" % (source, key)
         if key not in kinds:

@@ -39,10 +39,13 @@ class VisionResult:
 
 
 class VisionPipeline:
-    def __init__(self, camera: PinholeCamera, config: VisionConfig = VisionConfig()):
+    """detector: anything with `detect(image) -> List[MarkerDetection]`; by default the MarkerDetector of
+    config.markers (the evaluation passes OpenCV's default detector to compare the two)."""
+
+    def __init__(self, camera: PinholeCamera, config: VisionConfig = VisionConfig(), detector=None):
         self.camera = camera
         self.config = config
-        self._detector = MarkerDetector(config.markers)
+        self._detector = detector if detector is not None else MarkerDetector(config.markers)
 
     def process(self, image_rgb: np.ndarray, pose: Optional[CameraPose] = None) -> VisionResult:
         if image_rgb.shape[:2] != (self.camera.height_px, self.camera.width_px):

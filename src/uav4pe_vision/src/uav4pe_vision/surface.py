@@ -1,21 +1,24 @@
-"""Surface type under the UAV from the colour of the ground: red is dangerous, green is safe, anything else unknown.
+"""Surface type under the UAV from the colour of the ground: the calibrated red is dangerous, the calibrated green is
+safe, and every other colour is unknown.
 
-The image is halved with area averaging (which also halves the pixel noise), converted to HSV (OpenCV ranges:
-hue 0..179, saturation and value 0..255) and every pixel is tested against two colour boxes. The fractions are
-taken over a central window of the image (the ground right under the UAV, `roi_fraction` of the width and height)
-and over the whole view.
+The image is reduced to about `analysis_width_px` (area averaging, an integer factor: 256 px wide frames are halved,
+1280 px ones divided by 10; this also averages the pixel noise), converted to HSV (OpenCV ranges: hue 0..179,
+saturation and value 0..255) and every pixel is tested against two colour boxes, each bounded on all three axes.
+The fractions are taken over a central window of the image (the ground right under the UAV, `roi_fraction` of the
+width and height) and over the whole view.
 
-Calibration of the default thresholds (reproduce with `python -m uav4pe_vision.calibrate`): views filled with
-each ground class of the emulator were rendered at 0.7 m and 1.2 m with the default pixel noise, at brightness gains
-0.4..1.6, and their HSV values measured (1st..99th percentiles, seed 0):
-- red carpet: hue 176..179 and 0..2, saturation 191..223, value 59..255;
-- green carpet: hue 59..67, saturation 150..183, value 50..255;
-- floor, boundary floor and the surround beyond the map: saturation 0..75 at any hue and value.
-The boxes keep a wide margin around the carpets (hue +-10 and more, saturation down to 110 / 100, value down to 40)
-so that real carpets, whose hue and saturation spread more, still fall inside, while every grey stays at least 35
-saturation levels out. With them the red box accepts 100 % of red-carpet pixels and the green box 100 % of green,
-and neither accepts any pixel of the other classes, at every gain. A real camera is re-calibrated by setting the box
-limits as vision node parameters.
+The boxes are the calibrated ranges of the two carpets and nothing more: a colour the calibration did not see
+inside a box (a reddish-brown, Mars-like soil such as RGB 150,75,45 at hue 9, an orange, a yellow-green, a grey)
+falls in neither and reads UNKNOWN, which the navigation treats as "not known to be safe". The defaults are what
+`python -m uav4pe_vision.calibrate` proposes for the emulator's ground (seed 0; views filled with each ground class
+at 0.7 m and 1.2 m, brightness gains 0.4..1.6 pooled, the 1st..99th percentiles of each axis widened by hue 2,
+saturation 20 and value 15 levels):
+- red carpet: hue 176..179 and 0..1, saturation 195..222, value 63..255 -> box hue 174..3, saturation 175..242,
+  value 48..255;
+- green carpet: hue 59..67, saturation 151..183, value 53..254 -> box hue 57..69, saturation 131..203, value 38..255;
+- floor, boundary floor and the surround beyond the map: saturation 0..74 at any hue and value, in neither box.
+A real camera sees other hues and saturations: calibrate it on its own images (see the package README); the tool
+writes the `surface:` boxes for vision.yaml and refuses boxes that do not separate the classes it was given.
 
 The decision is conservative for landing: DANGEROUS as soon as `dangerous_min_fraction` of the window is red; SAFE
 only when at least `safe_min_fraction` is green and less than `dangerous_min_fraction` is red; otherwise UNKNOWN.
@@ -56,6 +59,31 @@ class HsvBox:
         if self.saturation_min > self.saturation_max or self.value_min > self.value_max:
             raise ValueError("HsvBox: a minimum is above its maximum in %r" % (self,))
 
+    @classmethod
+    def from_mapping(cls, value, where: str = "box") -> "HsvBox":
+        """From the YAML form {hue: [low, high], saturation: [min, max], value: [min, max]}; ValueError naming
+        `where` and the key otherwise."""
+        keys = ("hue", "saturation", "value")
+        if not isinstance(value, dict) or set(value) != set(keys):
+            raise ValueError("%s: expected {hue: [low, high], saturation: [min, max], value: [min, max]}, got %r"
+                             % (where, value))
+        limits = []
+        for key in keys:
+            pair = value[key]
+            if (not isinstance(pair, (list, tuple)) or len(pair) != 2
+                    or not all(isinstance(v, int) and not isinstance(v, bool) for v in pair)):
+                raise ValueError("%s.%s: expected two integers [low, high], got %r" % (where, key, pair))
+            limits.append(pair)
+        (hue_low, hue_high), (s_min, s_max), (v_min, v_max) = limits
+        try:
+            return cls(hue_low, hue_high, s_min, v_min, s_max, v_max)
+        except ValueError as err:
+            raise ValueError("%s: %s" % (where, err)) from None
+
+    def to_mapping(self) -> dict:
+        return {"hue": [self.hue_low, self.hue_high], "saturation": [self.saturation_min, self.saturation_max],
+                "value": [self.value_min, self.value_max]}
+
     def mask(self, hsv: np.ndarray) -> np.ndarray:
         """uint8 mask (255 inside the box) of an HSV image."""
         if self.hue_low <= self.hue_high:
@@ -72,19 +100,26 @@ class HsvBox:
 class SurfaceConfig:
     """Thresholds of the surface classifier (see the module docstring for how the defaults were calibrated).
 
+    red / green: the calibrated colour boxes of dangerous and safe ground;
     roi_fraction: side of the central window as a fraction of the image width and height (0 < f <= 1);
-    dangerous_min_fraction / safe_min_fraction: window fractions that declare DANGEROUS / SAFE.
+    dangerous_min_fraction / safe_min_fraction: window fractions that declare DANGEROUS / SAFE;
+    analysis_width_px: the image is reduced by an integer factor to about this width before the colours are read.
     """
 
-    red: HsvBox = HsvBox(hue_low=165, hue_high=10, saturation_min=110, value_min=40)
-    green: HsvBox = HsvBox(hue_low=45, hue_high=85, saturation_min=100, value_min=40)
+    red: HsvBox = HsvBox(hue_low=174, hue_high=3, saturation_min=175, saturation_max=242, value_min=48, value_max=255)
+    green: HsvBox = HsvBox(hue_low=57, hue_high=69, saturation_min=131, saturation_max=203, value_min=38,
+                           value_max=255)
     roi_fraction: float = 0.3
     dangerous_min_fraction: float = 0.2
     safe_min_fraction: float = 0.6
+    analysis_width_px: int = 128
 
     def __post_init__(self):
         if not 0.0 < self.roi_fraction <= 1.0:
             raise ValueError("SurfaceConfig: roi_fraction must be in (0, 1], got %r" % self.roi_fraction)
+        if not (isinstance(self.analysis_width_px, int) and self.analysis_width_px >= 16):
+            raise ValueError("SurfaceConfig: analysis_width_px must be an integer >= 16, got %r"
+                             % (self.analysis_width_px,))
         for name in ("dangerous_min_fraction", "safe_min_fraction"):
             if not 0.0 < getattr(self, name) <= 1.0:
                 raise ValueError("SurfaceConfig: %s must be in (0, 1], got %r" % (name, getattr(self, name)))
@@ -113,17 +148,23 @@ def roi_box(width_px: int, height_px: int, roi_fraction: float) -> Tuple[int, in
     return left, top, left + w, top + h
 
 
-def classify_surface(image_rgb: np.ndarray, config: SurfaceConfig = SurfaceConfig()) -> SurfaceObservation:
-    """Classify the ground in an rgb8 image (height, width, 3)."""
+def analysis_hsv(image_rgb: np.ndarray, analysis_width_px: int) -> np.ndarray:
+    """The HSV image the classifier reads: `image_rgb` reduced by the integer factor that brings its width nearest
+    to `analysis_width_px` (area averaging), then converted. The calibration measures the same image."""
     if image_rgb.ndim != 3 or image_rgb.shape[2] != 3 or image_rgb.dtype != np.uint8:
         raise ValueError("classify_surface: expected an rgb8 image (H, W, 3) uint8, got %s %r"
                          % (image_rgb.dtype, image_rgb.shape))
     height, width = image_rgb.shape[:2]
-    if width >= 64 and height >= 64:
-        small = cv2.resize(image_rgb, (width // 2, height // 2), interpolation=cv2.INTER_AREA)
-    else:
-        small = image_rgb
-    hsv = cv2.cvtColor(small, cv2.COLOR_RGB2HSV)
+    factor = max(1, min(int(round(width / float(analysis_width_px))), height))
+    if factor > 1:
+        image_rgb = cv2.resize(image_rgb, (width // factor, height // factor), interpolation=cv2.INTER_AREA)
+    return cv2.cvtColor(image_rgb, cv2.COLOR_RGB2HSV)
+
+
+def classify_surface(image_rgb: np.ndarray, config: SurfaceConfig = SurfaceConfig()) -> SurfaceObservation:
+    """Classify the ground in an rgb8 image (height, width, 3)."""
+    height, width = image_rgb.shape[:2]
+    hsv = analysis_hsv(image_rgb, config.analysis_width_px)
     red = config.red.mask(hsv)
     green = config.green.mask(hsv)
     sh, sw = hsv.shape[:2]
