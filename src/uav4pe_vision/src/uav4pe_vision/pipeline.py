@@ -40,10 +40,13 @@ class VisionResult:
 
 
 class VisionPipeline:
-    def __init__(self, camera: PinholeCamera, config: VisionConfig = VisionConfig()):
+    """detector: anything with `detect(image) -> List[MarkerDetection]`; by default the MarkerDetector of
+    config.markers (the evaluation passes OpenCV's default detector to compare the two)."""
+
+    def __init__(self, camera: PinholeCamera, config: VisionConfig = VisionConfig(), detector=None):
         self.camera = camera
         self.config = config
-        self._detector = MarkerDetector(config.markers)
+        self._detector = detector if detector is not None else MarkerDetector(config.markers)
 
     def process(self, image_rgb: np.ndarray, pose: Optional[CameraPose] = None) -> VisionResult:
         check_image(image_rgb, "VisionPipeline.process")
