@@ -163,17 +163,25 @@ def _iter_tree_texts(root: Path) -> Iterator[Tuple[Tuple[str, ...], float, Calla
         yield parts, path.stat().st_mtime, lambda p=path: p.read_text(encoding='utf-8')
 
 
-def _iter_tar_texts(archive: Path) -> Iterator[Tuple[Tuple[str, ...], float, Callable[[], str]]]:
-    """Same as ``_iter_tree_texts`` but streamed from the archive, without unpacking it."""
+def _open_archive(archive: Path) -> tarfile.TarFile:
+    """The 2022 archive opened for streaming (never unpacked); a clear error if it is no tar archive."""
     try:
-        tar = tarfile.open(archive, mode='r|*')
+        return tarfile.open(archive, mode='r|*')
     except (tarfile.TarError, OSError) as exc:
         raise ExtractError(f'{archive}: cannot open as a tar archive: {exc}')
-    with tar:
+
+
+def _member_parts(member: tarfile.TarInfo) -> Tuple[str, ...]:
+    """A member's path as folder names below the data tree (the archive may wrap the tree in ``data/``)."""
+    parts = tuple(p for p in member.name.split('/') if p not in ('', '.'))
+    return parts[1:] if parts and parts[0] == 'data' else parts
+
+
+def _iter_tar_texts(archive: Path) -> Iterator[Tuple[Tuple[str, ...], float, Callable[[], str]]]:
+    """Same as ``_iter_tree_texts`` but streamed from the archive, without unpacking it."""
+    with _open_archive(archive) as tar:
         for member in tar:
-            parts = tuple(p for p in member.name.split('/') if p not in ('', '.'))
-            if parts and parts[0] == 'data':
-                parts = parts[1:]
+            parts = _member_parts(member)
             if not member.isfile() or len(parts) != 5 or not parts[-1].endswith('.txt'):
                 continue
             handle = tar.extractfile(member)
@@ -268,15 +276,9 @@ def legacy_run_lengths(source: Path) -> List[Tuple[str, str, str, Optional[float
             parts = path.relative_to(data).parts
             note(parts, (lambda p=path: p.read_text(encoding='utf-8')) if path.is_file() else None)
     else:
-        try:
-            tar = tarfile.open(source, mode='r|*')
-        except (tarfile.TarError, OSError) as exc:
-            raise ExtractError(f'{source}: cannot open as a tar archive: {exc}')
-        with tar:
+        with _open_archive(source) as tar:
             for member in tar:
-                parts = tuple(p for p in member.name.split('/') if p not in ('', '.'))
-                if parts and parts[0] == 'data':
-                    parts = parts[1:]
+                parts = _member_parts(member)
                 if len(parts) < 4:
                     continue
                 if member.isfile() and len(parts) == 4 and parts[3] == 'times.txt':
