@@ -220,7 +220,7 @@ def _draw_map(axis, trace: RunTrace, grid_map: GridMap) -> None:
         Line2D([], [], marker='v', color='#0b5394', markeredgecolor='k', linestyle='none',
                label=f'touchdown ({len(trace.touchdowns)})'),
         Line2D([], [], marker='X', color='#cc0000', markeredgecolor='k', linestyle='none',
-               label=f'emergency landing ({len(trace.emergencies)})'),
+               label=f'emergency landing began ({len(trace.emergencies)})'),
         Line2D([], [], marker='o', markerfacecolor='none', markeredgecolor='#cc0000', linestyle='none',
                label=f'unsafe event ({len(trace.unsafe)})'),
     ]
