@@ -10,15 +10,15 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <!-- cv2 >= 4.7 (ArUco markers drawn by the camera): opencv-python-headless of requirements/runtime.txt -->
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
-  <exec_depend>rviz</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
-  <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

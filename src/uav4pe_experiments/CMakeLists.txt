@@ -9,7 +9,3 @@ catkin_package()
 catkin_install_python(PROGRAMS scripts/uav4pe-sim scripts/uav4pe-experiments DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 # The 2022 reference data (result CSVs, original configurations and maps): package data, see paths.py.
 install(DIRECTORY data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-
-if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-endif()

@@ -7,10 +7,17 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <!-- pymavlink is not in Debian: requirements/runtime.txt pins it -->
+  <exec_depend>python3-pymavlink</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
   <exec_depend>uav4pe_environments</exec_depend>
-  <test_depend>rostest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

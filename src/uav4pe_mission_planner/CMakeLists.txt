@@ -10,7 +10,3 @@ install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The uav4pe-* commands: devel/bin for the source tree, <prefix>/bin in an install space (both on PATH via setup.bash).
 catkin_install_python(PROGRAMS scripts/uav4pe-config scripts/uav4pe-planner-bench
                       DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-
-if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-endif()

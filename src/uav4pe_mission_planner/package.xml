@@ -7,12 +7,14 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <!-- numba >= 0.61 (the compiled POMCP kernel): requirements/runtime.txt -->
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
   <exec_depend>uav4pe_environments</exec_depend>
-  <test_depend>rostest</test_depend>
+  <!-- pomdp-py, the benchmark's and the cross-check tests' reference, is optional (requirements/development.txt) -->
+  <test_depend>python3-pytest</test_depend>
 </package>

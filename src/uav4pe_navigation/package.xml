@@ -11,18 +11,20 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rosbag</exec_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
-  <exec_depend>rosbag</exec_depend>
-  <exec_depend>rviz</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
   <exec_depend>uav4pe_environments</exec_depend>
   <exec_depend>uav4pe_hardware</exec_depend>
   <exec_depend>uav4pe_mission_planner</exec_depend>
   <exec_depend>uav4pe_vision</exec_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-rospkg</test_depend>
+  <test_depend>rosnode</test_depend>
   <test_depend>rostest</test_depend>
 </package>

@@ -9,12 +9,12 @@
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <!-- cv2 >= 4.7 (cv2.aruco.ArucoDetector): the pinned opencv-python-headless of requirements.txt in the venv -->
+  <!-- cv2 >= 4.7 (cv2.aruco.ArucoDetector): opencv-python-headless of requirements/runtime.txt -->
   <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
   <exec_depend>uav4pe_environments</exec_depend>
-  <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

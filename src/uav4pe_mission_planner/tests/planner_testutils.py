@@ -16,6 +16,5 @@ def original_config_files():
 
 def require_pomdp_py():
     """Skip the calling test unless pomdp-py (and scipy, which it needs) can be imported."""
-    pytest.importorskip("pomdp_py", reason="pomdp-py is not installed: .venv/bin/pip install -c constraints.txt "
-                                           "-r requirements-bench.txt")
+    pytest.importorskip("pomdp_py", reason="pomdp-py is not installed: ./setup.sh development")
     return pytest.importorskip("scipy.stats")

@@ -25,7 +25,7 @@ def test_bench_without_pomdp_py_says_how_to_install(monkeypatch, capsys):
                        "--pomdp-py-decisions", "1", "--no-cold-compile"])
     assert code == 0
     text = capsys.readouterr().out
-    assert "pip install -c constraints.txt -r requirements-bench.txt" in text
+    assert "./setup.sh development" in text
 
 
 def test_bench_rejects_a_malformed_config(tmp_path, capsys):

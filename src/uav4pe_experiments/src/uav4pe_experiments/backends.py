@@ -74,7 +74,7 @@ class DaskBackend:
         try:
             from distributed import Client
         except ImportError:  # pragma: no cover - distributed is a pinned dependency
-            raise campaign.CampaignError('--scheduler needs the distributed package (see requirements.txt)')
+            raise campaign.CampaignError('--scheduler needs the distributed package (the experiments profile: ./setup.sh experiments)')
         try:
             self.client = Client(address, timeout=f'{connect_timeout_s}s')
         except (OSError, TimeoutError) as exc:

@@ -1,6 +1,6 @@
 """Run pomdp-py 1.3.5.1's POMCP on any `TabularPOMDP` (for the benchmark and the cross-implementation tests).
 
-pomdp-py is a benchmark/test-only dependency (requirements-bench.txt). Its models sample with Python's global
+pomdp-py is a benchmark/test-only dependency (the development profile, requirements/development.txt). Its models sample with Python's global
 `random` module (pomdp-py's own rollout does too), so `seed_everything(seed)` makes a run reproducible.
 """
 from __future__ import annotations
@@ -15,8 +15,8 @@ import numpy as np
 
 from .pomdp import TabularPOMDP
 
-INSTALL_HINT = ("pomdp-py is not installed; install the benchmark dependencies with: "
-                ".venv/bin/pip install -c constraints.txt -r requirements-bench.txt")
+INSTALL_HINT = ("pomdp-py is not installed; install the development profile, which holds the benchmark "
+                "dependencies, with: ./setup.sh development")
 
 
 def import_pomdp_py():

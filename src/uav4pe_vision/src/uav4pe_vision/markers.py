@@ -17,7 +17,7 @@ from uav4pe_environments.camera_model import CameraPose, PinholeCamera, pixels_t
 
 if not hasattr(cv2, "aruco") or not hasattr(cv2.aruco, "ArucoDetector"):
     raise ImportError("uav4pe_vision needs OpenCV >= 4.7 with the aruco module (cv2.aruco.ArucoDetector); found "
-                      "cv2 %s at %s. Install the pinned opencv-python-headless from requirements.txt into the venv."
+                      "cv2 %s at %s. Install the pinned opencv-python-headless of requirements/runtime.txt into the venv (./setup.sh runtime)."
                       % (cv2.__version__, cv2.__file__))
 
 
