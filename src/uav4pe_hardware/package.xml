@@ -18,6 +18,8 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>uav4pe_msgs</exec_depend>
   <exec_depend>uav4pe_environments</exec_depend>
+  <!-- the standard clients of the interoperability tests (requirements/development.in): MAVSDK is imported, MAVProxy run -->
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-mavsdk-pip</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>
