@@ -2,7 +2,8 @@
 
 tests/test_layering.py checks the uav4pe_* dependencies; this test checks the rest, read from the source (nothing is
 imported): the modules that the package's library modules and node scripts import, the ROS commands they start
-(a list such as ``["roslaunch", ...]``), the packages its launch files start or find, the packages its
+(a list such as ``["roslaunch", ...]``) and the packages of the programs it runs (``["rosrun", "tf2_tools", ...]``),
+the packages its launch files start or find, the packages its
 CMakeLists.txt finds (inside ``if(CATKIN_ENABLE_TESTING)``: for its tests), and, for a message package, the packages
 of the field types in its .msg and .srv files. Imports in tests/ and test/ must be declared too
 (test_depend is enough). Then
@@ -27,6 +28,7 @@ SRC = pathlib.Path(__file__).resolve().parents[1] / "src"   # tests read the sou
 #: import name -> rosdep key of the Python libraries the workspace uses (a new library must be added here)
 PYTHON_KEYS = {
     "catkin_pkg": "python3-catkin-pkg",
+    "diagnostic_updater": "diagnostic_updater",   # a ROS package, though Debian ships no package.xml of it
     "cv2": "python3-opencv",            # >= 4.7: opencv-python-headless of requirements/runtime.txt
     "distributed": "python3-distributed",
     "hypothesis": "python3-hypothesis",
@@ -85,6 +87,7 @@ class Uses:
     def __init__(self):
         self.modules = {}
         self.commands = set()
+        self.packages = set()   # ROS packages whose programs are run (rosrun / roslaunch PACKAGE)
 
     def add_module(self, name, optional):
         self.modules[name] = self.modules.get(name, True) and optional
@@ -125,6 +128,10 @@ def scan(paths):
             elif (isinstance(node, (ast.List, ast.Tuple)) and node.elts and isinstance(node.elts[0], ast.Constant)
                   and node.elts[0].value in ROS_COMMANDS):
                 uses.commands.add(node.elts[0].value)
+                if node.elts[0].value in ("rosrun", "roslaunch") and len(node.elts) > 1 and \
+                        isinstance(node.elts[1], ast.Constant) and isinstance(node.elts[1].value, str) and \
+                        not node.elts[1].value.startswith("-"):
+                    uses.packages.add(node.elts[1].value)   # rosrun PACKAGE ..., roslaunch PACKAGE FILE
     return uses
 
 
@@ -208,6 +215,9 @@ def keys_of(uses, local_modules):
         keys[key] = keys.get(key, True) and optional
     for command in uses.commands:
         keys[ROS_COMMANDS[command]] = False
+    for package in uses.packages:
+        if not package.startswith("uav4pe_"):
+            keys[package] = False
     return keys
 
 
@@ -252,14 +262,15 @@ def test_the_scan_sees_imports_commands_and_optional_imports(tmp_path):
     module.write_text("import os\nimport numpy as np\nfrom pymavlink import mavutil\n"
                       "try:\n    import pomdp_py\nexcept ImportError:\n    pomdp_py = None\n"
                       "def run():\n    import pytest\n    pytest.importorskip('optuna')\n"
-                      "    return ['roslaunch', 'uav4pe_navigation', 'simulation.launch']\n")
+                      "    return ['roslaunch', 'uav4pe_navigation', 'simulation.launch'], ['rosrun', 'tf2_tools', 'x']\n")
     uses = scan([module])
     assert uses.modules == {"os": False, "numpy": False, "pymavlink": False, "pomdp_py": True, "pytest": False,
                             "optuna": True}
-    assert uses.commands == {"roslaunch"}
+    assert uses.commands == {"roslaunch", "rosrun"} and uses.packages == {"uav4pe_navigation", "tf2_tools"}
     keys = keys_of(uses, set())
     assert keys == {"python3-numpy": False, "python3-pymavlink": False, "python3-pomdp-py-pip": True,
-                    "python3-pytest": False, "python3-optuna": True, "roslaunch": False}
+                    "python3-pytest": False, "python3-optuna": True, "roslaunch": False, "rosbash": False,
+                    "tf2_tools": False}
     module.write_text("import left_pad_library\n")
     with pytest.raises(AssertionError, match="left_pad_library is neither a ROS package nor in PYTHON_KEYS"):
         keys_of(scan([module]), set())

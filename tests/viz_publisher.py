@@ -1,18 +1,37 @@
-"""Publish a latched view of a map (markers, map, trajectory, TF) as the navigation node does, for the rviz test.
+"""Publish a latched view of a map as the navigation, vision and vehicle nodes do (markers with the battery gauge, the
+map and its OccupancyGrid, trajectory, TF, an annotated camera image), for the rviz test.
 
     python viz_publisher.py MAP_NAME
 """
 import sys
 
+import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import TransformStamped
-from nav_msgs.msg import Path
+from nav_msgs.msg import OccupancyGrid, Path
+from sensor_msgs.msg import BatteryState, Image
 from uav4pe_msgs.msg import Map as MapMsg
 from visualization_msgs.msg import MarkerArray
 
+from uav4pe_environments.camera import DownwardCamera
+from uav4pe_environments.geometry import cell_to_world
 from uav4pe_environments.maps import load_map
 from uav4pe_navigation import ros_conversions as conv
+from uav4pe_vision.pipeline import VisionPipeline, annotate
+
+
+def camera_view(grid, stamp):
+    """The annotated frame of the camera over the target (what the vision node publishes on its image topic)."""
+    camera = DownwardCamera.from_grid_map(grid, rng=np.random.default_rng(0))
+    x, y = cell_to_world(*grid.target_cells()[0])
+    pose = camera.pose(x + 0.2, y - 0.1, 1.2, 0.3)
+    frame = camera.render(pose)
+    view = annotate(frame, VisionPipeline(camera.camera).process(frame, pose))
+    msg = Image(height=view.shape[0], width=view.shape[1], encoding="rgb8", step=view.shape[1] * 3,
+                data=view.tobytes())
+    msg.header.stamp, msg.header.frame_id = stamp, "camera_optical"
+    return msg
 
 
 def main():
@@ -22,11 +41,15 @@ def main():
     cells[1:5, 1:8][cells[1:5, 1:8] == MapMsg.UNEXPLORED] = MapMsg.EXPLORED
     grid = type(grid)(name=grid.name, cells=cells, cell_size_m=grid.cell_size_m, start_cell=grid.start_cell)
     stamp = rospy.Time.now()
+    image = camera_view(load_map(grid.name), stamp)
+    battery = BatteryState(percentage=0.8, voltage=12.06, present=True)
     markers = conv.mission_markers(grid, grid.target_cells()[0], True, (0.5, 0.5, 1.2),
-                                   conv.status_text(2, 0.2, 0.8, True), stamp)
+                                   conv.status_text(2, 0.2, 0.8, True), stamp, battery)
     pub_markers = rospy.Publisher("/uav4pe_navigation/markers", MarkerArray, queue_size=1, latch=True)
     pub_map = rospy.Publisher("/uav4pe_navigation/map", MapMsg, queue_size=1, latch=True)
     pub_path = rospy.Publisher("/uav4pe_navigation/path", Path, queue_size=1, latch=True)
+    pub_occupancy = rospy.Publisher("/uav4pe_navigation/occupancy", OccupancyGrid, queue_size=1, latch=True)
+    pub_image = rospy.Publisher("/uav4pe_vision/image", Image, queue_size=1, latch=True)
     path = Path()
     path.header.frame_id = conv.MAP_FRAME
     path.poses = [conv.pose_stamped((0.25 * i, 0.1 * i, 1.2), 0.0, stamp) for i in range(6)]
@@ -38,6 +61,8 @@ def main():
     pub_markers.publish(markers)
     pub_map.publish(conv.map_message(grid, stamp))
     pub_path.publish(path)
+    pub_occupancy.publish(conv.occupancy_grid(grid, stamp))
+    pub_image.publish(image)
     rospy.spin()
 
 

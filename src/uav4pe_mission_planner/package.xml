@@ -8,6 +8,8 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <!-- numba >= 0.61 (the compiled POMCP kernel): requirements/runtime.txt -->
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

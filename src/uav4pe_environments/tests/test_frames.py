@@ -65,3 +65,25 @@ def test_wrap_angle_range():
     assert frames.wrap_angle_rad(math.pi) == pytest.approx(math.pi)
     assert frames.wrap_angle_rad(-math.pi) == pytest.approx(math.pi)
     assert frames.wrap_angle_rad(3 * math.pi / 2) == pytest.approx(-math.pi / 2)
+
+
+@pytest.mark.parametrize("roll,pitch,yaw", [(0.0, 0.0, 0.0), (0.1, -0.2, 0.3), (-0.4, 0.5, 2.9), (3.0, 0.1, -3.1)])
+def test_quaternion_and_matrix_agree_with_the_euler_rotation(roll, pitch, yaw):
+    q = frames.euler_to_quaternion(roll, pitch, yaw)
+    matrix = np.array(frames.quaternion_to_matrix(*q))
+    assert np.allclose(matrix, _euler_matrix(roll, pitch, yaw), atol=1e-12)
+    back = frames.matrix_to_quaternion(matrix)
+    assert back[0] >= 0.0 and np.allclose(np.array(frames.quaternion_to_matrix(*back)), matrix, atol=1e-12)
+    assert np.allclose(np.abs(back), np.abs(q), atol=1e-12)   # the same rotation (q and -q)
+
+
+def test_yaw_quaternions_and_the_camera_mount_rotation():
+    from uav4pe_environments.camera_model import R_BODY_CAMERA, mount_rotation, mount_yaw
+    assert frames.yaw_to_quaternion(math.pi / 2) == pytest.approx((math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5)))
+    assert frames.quaternion_to_yaw(*frames.yaw_to_quaternion(-2.5)) == pytest.approx(-2.5)
+    assert frames.quaternion_to_yaw(0.0, 0.0, 0.0, 0.0) == 0.0      # an orientation never set
+    # the downward camera (OpenCV optical axes) as a quaternion and back, at any yaw of the mount
+    for yaw in (0.0, 0.4, math.pi / 2, -3.0):
+        q = frames.matrix_to_quaternion(mount_rotation(yaw))
+        assert mount_yaw(np.array(frames.quaternion_to_matrix(*q))) == pytest.approx(yaw)
+    assert np.allclose(mount_rotation(0.0), R_BODY_CAMERA)

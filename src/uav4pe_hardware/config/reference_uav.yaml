@@ -21,6 +21,11 @@ companion:
 camera:
   model: Luxonis OAK-D Lite (fixed focus)
   mount: body, looking down, no gimbal (fixed focus tolerates vibration)
+  # The static base_link -> camera_optical transform of the tf tree (every mode; the emulated camera and the
+  # headless simulator use it too). Measure it on the UAV: the optical centre relative to the body origin that the
+  # motion capture tracks, in body axes (FLU), and the turn of the image top from the forward direction.
+  offset_body_m: [0.0, 0.0, 0.0]
+  yaw_body_rad: 0.0
 payload:
   - {model: Pimoroni Enviro+, bus: I2C, measures: [temperature, pressure, humidity, light, gas]}
 battery:

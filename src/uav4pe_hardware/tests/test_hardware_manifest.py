@@ -49,3 +49,38 @@ def test_bad_manifests_name_the_file_and_key(tmp_path):
     bad.write_text("parameters:\n  COM_OF_LOSS_T: {value: fast, why: x}\n")
     with pytest.raises(ManifestError, match="parameters.COM_OF_LOSS_T.value"):
         load_px4_params(str(bad))
+
+
+def test_the_camera_mount_is_the_static_transform_of_the_tf_tree():
+    import numpy as np
+    from uav4pe_environments import frames
+    from uav4pe_environments.camera_model import mount_rotation
+    from uav4pe_hardware.camera_mount_node import mount_transform
+    from uav4pe_hardware.manifest import CameraMount
+    mount = load_manifest().camera_mount
+    assert len(mount.offset_body_m) == 3 and isinstance(mount.yaw_body_rad, float)
+    tf = mount_transform(CameraMount((0.05, -0.01, -0.04), 0.5), "uav1/base_link", "uav1/camera_optical", None)
+    assert (tf.header.frame_id, tf.child_frame_id) == ("uav1/base_link", "uav1/camera_optical")
+    t, q = tf.transform.translation, tf.transform.rotation
+    assert (t.x, t.y, t.z) == (0.05, -0.01, -0.04)
+    assert np.allclose(frames.quaternion_to_matrix(q.w, q.x, q.y, q.z), mount_rotation(0.5), atol=1e-12)
+
+
+def test_a_camera_mount_that_is_not_three_numbers_is_named(tmp_path):
+    good = (config_dir() / "reference_uav.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(good.replace("offset_body_m: [0.0, 0.0, 0.0]", "offset_body_m: [0.0, 0.0]"))
+    with pytest.raises(ManifestError, match="key 'camera.offset_body_m' must be \\[x, y, z\\]"):
+        load_manifest(str(bad))
+
+
+def test_link_ends_on_a_free_port_are_handed_over_through_a_parameter():
+    from uav4pe_hardware import link_params
+    link = link_params.free_link()
+    port = int(link["companion"].rsplit(":", 1)[1])
+    assert link == {"companion": "udpin://127.0.0.1:%d" % port, "autopilot": "udp://127.0.0.1:0@127.0.0.1:%d" % port}
+    params = {"mavlink_link/companion": link["companion"]}
+    assert link_params.resolve("param:mavlink_link/companion", params.__getitem__) == link["companion"]
+    assert link_params.resolve("/dev/ttyAMA0:921600", params.__getitem__) == "/dev/ttyAMA0:921600"
+    with pytest.raises(ValueError, match="no parameter mavlink_link/autopilot"):
+        link_params.resolve("param:mavlink_link/autopilot", params.__getitem__)

@@ -1,8 +1,11 @@
-<!-- UAV4PE simulation mode: the mission planner, the navigation and the uavasr-style emulator on sim time.
-     roslaunch uav4pe_navigation simulation.launch map:=map-16A conf:=conf7.1 seed:=0
-     The emulator owns /clock and runs in lock-step with the navigation, so the mission flies exactly as in the
-     headless simulator; it ends by itself (the navigation node is required) after writing its run log and result. -->
+<!-- UAV4PE simulation mode: the mission (mission.launch: planner, navigation, camera mount) with the uavasr-style
+     emulator and, by default, the emulated camera and the vision node, on sim time.
+     roslaunch uav4pe_navigation simulation.launch map:=map-16A conf:=conf7.1 seed:=0 [uav:=uav1]
+     The emulator owns /clock and the UAV's tf frame, and runs in lock-step with the navigation, so the mission flies
+     exactly as in the headless simulator; it ends by itself (the navigation node is required) after writing its run
+     log and result. One simulation per master: its /clock is the master's sim time (use uav:= for its names). -->
 <launch>
+  <arg name="uav" default="/" doc="namespace of the mission's nodes, topics and tf frames (/: none)"/>
   <arg name="map" default="map-16A" doc="map name (map-16A, map-16AD, map-16B, map-16BD) or map file"/>
   <arg name="conf" default="conf7.1" doc="planner configuration name or file"/>
   <arg name="seed" default="0" doc="seed of the planner (non-negative integer)"/>
@@ -11,7 +14,7 @@
   <arg name="navigation" default="navigation" doc="navigation settings preset (navigation, navigation_as_run) or YAML file"/>
   <arg name="planning_period" default="10.0" doc="seconds of sim time between planner decisions"/>
   <arg name="rviz" default="false" doc="open rviz with the mission view"/>
-  <arg name="record" default="false" doc="record a rosbag of all uav4pe topics into out"/>
+  <arg name="record" default="false" doc="record a rosbag of the mission's topics into out"/>
   <arg name="out" default="" doc="folder of the run log, result and bag; empty = $ROS_HOME/runs"/>
   <arg name="run_name" default="" doc="file name stem of the run's files; empty = CONF_MAP_seedSEED"/>
   <arg name="battery_model" default="draining" doc="emulator battery: draining (600 s endurance) or constant"/>
@@ -23,48 +26,45 @@
 
   <param name="/use_sim_time" value="true"/>
 
-  <node pkg="uav4pe_environments" type="emulator" name="uavasr" output="log" required="true">
-    <param name="speed" value="$(arg speed)"/>
-    <param name="battery_model" value="$(arg battery_model)"/>
-    <param name="lockstep" value="true"/>
-  </node>
+  <group ns="$(arg uav)">
+    <arg name="prefix" value="$(eval (arg('uav').strip('/') + '/') if arg('uav').strip('/') else '')"/>
 
-  <node pkg="uav4pe_navigation" type="navigation" name="uav4pe_navigation" output="screen"
-        required="$(arg end_with_mission)">
-    <param name="map" value="$(arg map)"/>
-    <param name="conf" value="$(arg conf)"/>
-    <param name="seed" value="$(arg seed)"/>
-    <param name="max_run_time" value="$(arg max_run_time)"/>
-    <param name="navigation" value="$(arg navigation)"/>
-    <param name="planning_period_s" value="$(arg planning_period)"/>
-    <param name="out" value="$(arg out)"/>
-    <param name="run_name" value="$(arg run_name)"/>
-    <param name="target_detection" value="$(eval 'vision' if arg('vision') else 'position')"/>
-    <!-- vision lock-step: each tick waits for the camera frame due then, so sim speed cannot outrun the camera -->
-    <param name="vision_rate_hz" value="$(eval float(arg('camera_rate')) if arg('vision') else 0.0)"/>
-    <remap from="~command" to="/uav4pe_mission_planner/command"/>
-    <remap from="~vehicle_status" to="/uavasr/status"/>
-    <remap from="~vehicle_command" to="/uavasr/command"/>
-    <remap from="~vision/surface" to="/uav4pe_vision/surface"/>
-    <remap from="~vision/markers" to="/uav4pe_vision/markers"/>
-  </node>
+    <node pkg="uav4pe_environments" type="emulator" name="uavasr" output="log" required="true">
+      <param name="speed" value="$(arg speed)"/>
+      <param name="battery_model" value="$(arg battery_model)"/>
+      <param name="lockstep" value="true"/>
+      <param name="body_frame" value="$(arg prefix)base_link"/>
+    </node>
 
-  <include if="$(arg vision)" file="$(find uav4pe_vision)/launch/simulated_camera.launch">
-    <arg name="map" value="$(arg map)"/>
-    <arg name="rate" value="$(arg camera_rate)"/>
-    <arg name="seed" value="$(arg seed)"/>
-  </include>
+    <include file="$(find uav4pe_navigation)/launch/mission.launch">
+      <arg name="uav" value="$(arg uav)"/>
+      <arg name="vehicle" value="uavasr"/>
+      <arg name="map" value="$(arg map)"/>
+      <arg name="conf" value="$(arg conf)"/>
+      <arg name="seed" value="$(arg seed)"/>
+      <arg name="max_run_time" value="$(arg max_run_time)"/>
+      <arg name="navigation" value="$(arg navigation)"/>
+      <arg name="planning_period" value="$(arg planning_period)"/>
+      <arg name="planner" value="$(arg planner)"/>
+      <arg name="planner_required" value="$(arg planner_required)"/>
+      <arg name="end_with_mission" value="$(arg end_with_mission)"/>
+      <arg name="vision" value="$(arg vision)"/>
+      <!-- vision lock-step: each tick waits for the camera frame due then, so sim speed cannot outrun the camera -->
+      <arg name="vision_rate" value="$(arg camera_rate)"/>
+      <arg name="out" value="$(arg out)"/>
+      <arg name="run_name" value="$(arg run_name)"/>
+      <arg name="run_type" value="simulation"/>
+      <arg name="rviz" value="$(arg rviz)"/>
+      <arg name="record" value="$(arg record)"/>
+    </include>
 
-  <node if="$(arg planner)" pkg="uav4pe_mission_planner" type="mission_planner" name="uav4pe_mission_planner"
-        output="log" required="$(arg planner_required)">
-    <param name="conf" value="$(arg conf)"/>
-    <param name="seed" value="$(arg seed)"/>
-    <param name="planning_period_s" value="$(arg planning_period)"/>
-    <remap from="~state" to="/uav4pe_navigation/state"/>
-  </node>
-
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find uav4pe_environments)/rviz/uav4pe.rviz"/>
-
-  <node if="$(arg record)" pkg="rosbag" type="record" name="uav4pe_bag"
-        args="-o $(arg out)/uav4pe -e '/uav4pe_(.*)|/uavasr/(.*)|/tf'"/>
+    <include if="$(arg vision)" file="$(find uav4pe_vision)/launch/simulated_camera.launch">
+      <arg name="map" value="$(arg map)"/>
+      <arg name="rate" value="$(arg camera_rate)"/>
+      <arg name="seed" value="$(arg seed)"/>
+      <arg name="vehicle_status" value="uavasr/status"/>
+      <arg name="body_frame" value="$(arg prefix)base_link"/>
+      <arg name="camera_frame" value="$(arg prefix)camera_optical"/>
+    </include>
+  </group>
 </launch>

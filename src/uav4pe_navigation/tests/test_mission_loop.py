@@ -237,3 +237,26 @@ def test_settings_from_parameters_and_decisions_off_the_tick_grid():
         MissionLoop(FakeExecutor(), recorder(), 60.0, LoopSettings(planning_period_s=1.1))
     with pytest.raises(MissionSetupError, match="whole numbers of navigation ticks"):
         MissionLoop(FakeExecutor(), recorder(), 60.0, LoopSettings(first_decision_s=0.1))
+
+
+def test_the_mission_clock_is_an_offset_from_the_first_tick_on_the_wall_clock():
+    from uav4pe_navigation.mission import MissionClock
+    wall = MissionClock(starts_at_first_tick=True)
+    assert not wall.started and wall.mission_s(1_765_000_000_123_456_789) == 0.0
+    first = 1_765_000_000_123_456_789       # a wall-clock stamp, nanoseconds (about 1.7e9 s)
+    wall.start(first)
+    wall.start(first + 10 ** 9)             # only the first start counts
+    assert wall.origin_ns == first and wall.mission_s(first + 200_000_000) == pytest.approx(0.2, abs=1e-12)
+    due = 123.4                              # a decision stamped with the ROS time of its due time maps back exactly
+    assert wall.mission_s(wall.ros_ns(due)) == pytest.approx(due, abs=1e-9)
+    assert wall.mission_s(first - 10 ** 9) == pytest.approx(-1.0)   # stamped before the mission started
+    sim = MissionClock()                     # the emulated modes: /clock starts at 0 with the mission
+    sim.start(5 * 10 ** 9)
+    assert sim.origin_ns == 0 and sim.mission_s(5 * 10 ** 9) == 5.0
+
+
+def test_no_tick_waits_for_a_decision_with_a_zero_planner_wait():
+    settings = LoopSettings(planner_wait_s=0.0, first_planner_wait_s=0.0)
+    assert settings.planner_wait_s == 0.0
+    with pytest.raises(MissionSetupError, match="planner_wait_s must be >= 0"):
+        LoopSettings(planner_wait_s=-1.0)

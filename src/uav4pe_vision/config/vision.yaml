@@ -1,20 +1,21 @@
 # Settings of the vision node (uav4pe_vision.config documents every key). The values are the defaults: the
 # emulator's camera (the original Gazebo oak_d_RGB: 256x192, hfov 1.166746 rad) and the colour boxes calibrated on
-# the emulator's ground with `python -m uav4pe_vision.calibrate`. For a real camera, set transport and let
-# camera_info provide the model; calibrate the colour boxes on the real ground (README: "A real camera") and load
+# the emulator's ground with `python -m uav4pe_vision.calibrate`. The camera's place on the UAV is the tf2 mount
+# (base_link -> camera_optical, from the hardware manifest), not a setting here. For a real camera, set transport
+# and let camera_info provide the model; calibrate the colour boxes on the real ground (README: "A real camera") and load
 # the calibration file after this one (vision.launch surface:=FILE). The marker detector's sizes are relative to
 # the image, so they serve any resolution.
 transport: raw              # raw (sensor_msgs/Image) | compressed (sensor_msgs/CompressedImage)
 max_frame_age_s: 0.5        # drop frames older than this (ROS time) instead of processing them late
-max_pose_age_s: 0.1         # a pose further than this from the image stamp does not locate markers
+tf_wait_s: 0.2              # wall seconds a frame waits for tf2 to have the camera's pose at its stamp
+camera_frame: ""            # the camera's tf frame ("": each image's frame_id; the mission sets camera_optical)
+map_frame: map
 annotated_rate_hz: 5.0      # annotated jpeg images per second at most (only while someone subscribes)
 jpeg_quality: 80
 use_camera_info: true       # take the camera model from camera_info once it arrives
 width_px: 256               # camera model until camera_info arrives
 height_px: 192
 hfov_rad: 1.166746
-camera_offset_body_m: [0.0, 0.0, 0.0]
-camera_yaw_body_rad: 0.0     # camera rotated about the body's vertical axis (0: image top = forward)
 ground_z_m: 0.0
 cell_size_m: 0.25
 start_cell: [8, 8]

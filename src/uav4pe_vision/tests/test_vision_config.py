@@ -1,4 +1,4 @@
-"""The vision settings loader and the frame/pose bookkeeping of the node (no ROS master)."""
+"""The vision settings loader and the frame bookkeeping of the node (no ROS master)."""
 import threading
 
 import pytest
@@ -7,7 +7,7 @@ import yaml
 from uav4pe_environments import resources
 from uav4pe_vision.config import VisionConfigError, load_settings
 from uav4pe_vision.pipeline import VisionConfig
-from uav4pe_vision.stream import LatestSlot, PoseHistory
+from uav4pe_vision.stream import LatestSlot
 from uav4pe_vision.surface import HsvBox
 
 CONFIG_FILE = resources.find("uav4pe_vision", "config", "vision.yaml")
@@ -89,25 +89,3 @@ def test_latest_slot_wakes_a_waiting_worker_and_close_releases_it():
     slot.close()
     worker.join(timeout=5.0)
     assert not worker.is_alive() and got[-1] is None
-
-
-def test_pose_history_finds_the_nearest_stamp_and_survives_a_time_reset():
-    history = PoseHistory(capacity=5)
-    assert history.nearest(1.0) is None
-    for k in range(10):
-        history.add(0.1 * k, k)
-    assert history.nearest(0.62) == (6, pytest.approx(0.02))
-    assert history.nearest(5.0) == (9, pytest.approx(4.1))
-    assert history.nearest(0.0) == (5, pytest.approx(0.5))  # only the last 5 are kept
-    history.add(0.05, "restarted")
-    assert history.nearest(0.9) == ("restarted", pytest.approx(0.85))
-
-
-def test_pose_history_waits_for_the_pose_of_a_frame_that_overtook_it():
-    history = PoseHistory()
-    history.add(1.0, "old")
-    assert history.wait_until_covered(1.0, timeout_s=0.0)
-    assert not history.wait_until_covered(1.2, timeout_s=0.01)
-    threading.Timer(0.05, lambda: history.add(1.2, "new")).start()
-    assert history.wait_until_covered(1.2, timeout_s=5.0)
-    assert history.nearest(1.2) == ("new", 0.0)

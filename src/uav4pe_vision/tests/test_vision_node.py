@@ -1,5 +1,5 @@
-"""The camera node and the vision node on a private ROS master: poses in, surface and marker messages out, and
-malformed images rejected without stopping the node."""
+"""The camera node and the vision node on a private ROS master: poses and the tf tree in, surface and marker
+messages out, and malformed images rejected without stopping the node."""
 import os
 import signal
 import sys
@@ -40,13 +40,21 @@ class Latest:
 
 
 class PosePublisher:
-    """Publishes a PoseStamped at 20 Hz from a thread until stopped; the position can be changed."""
+    """Stands in for the vehicle's owner: publishes the UAV pose at 20 Hz from a thread until stopped, as a
+    PoseStamped (which the emulated camera renders from) and as the map -> base_link transform, with the same
+    stamp; and the static camera mount base_link -> camera_optical. The position can be changed."""
 
     def __init__(self, rospy, topic):
+        import tf2_ros
         from geometry_msgs.msg import PoseStamped
-        self._rospy = rospy
+        from uav4pe_environments import frames, ros_frames
+        from uav4pe_environments.camera_model import mount_rotation
+        self._rospy, self._frames = rospy, ros_frames
         self._pub = rospy.Publisher(topic, PoseStamped, queue_size=5)
-        self._msg_type = PoseStamped
+        self._tf = tf2_ros.TransformBroadcaster()
+        self._static = tf2_ros.StaticTransformBroadcaster()
+        self._static.sendTransform(ros_frames.transform_stamped(
+            rospy.Time(0), "base_link", "camera_optical", (0.0, 0.0, 0.0), frames.matrix_to_quaternion(mount_rotation())))
         self.position = None
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
@@ -56,12 +64,10 @@ class PosePublisher:
         while not self._stop.wait(0.05):
             if self.position is None:
                 continue
-            msg = self._msg_type()
-            msg.header.stamp = self._rospy.Time.now()
-            msg.header.frame_id = "map"
-            msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = self.position
-            msg.pose.orientation.w = 1.0
-            self._pub.publish(msg)
+            stamp = self._rospy.Time.now()
+            self._tf.sendTransform(self._frames.transform_stamped(stamp, "map", "base_link", self.position,
+                                                                  (1.0, 0.0, 0.0, 0.0)))
+            self._pub.publish(self._frames.pose_stamped(stamp, self.position, (1.0, 0.0, 0.0, 0.0)))
 
     def stop(self):
         self._stop.set()
@@ -80,13 +86,13 @@ def test_camera_and_vision_nodes_find_the_target_and_the_surface(rospy_node, spa
 
     camera = spawn(sys.executable, "-m", "uav4pe_environments.camera_node", "__name:=camera", "pose:=/vt/pose",
                    "_map:=map-16A")
+    poses = PosePublisher(rospy_node, "/vt/pose")   # with the camera mount, which the camera node waits for
     vision = spawn(sys.executable, "-m", "uav4pe_vision.vision_node", "__name:=uav4pe_vision",
-                   "image:=/camera/image_raw", "camera_info:=/camera/camera_info", "pose:=/vt/pose")
+                   "image:=/camera/image_raw", "camera_info:=/camera/camera_info")
     markers = Latest(rospy_node, "/uav4pe_vision/markers", MarkerDetectionArray)
     surface = Latest(rospy_node, "/uav4pe_vision/surface", SurfaceObservation)
     annotated = Latest(rospy_node, "/uav4pe_vision/image/compressed", CompressedImage)
     images = Latest(rospy_node, "/camera/image_raw", Image)
-    poses = PosePublisher(rospy_node, "/vt/pose")
     try:
         poses.position = cell_to_world(3, 3) + (1.2,)  # over the target of map-16A
         found = wait_until(lambda: markers.find(lambda m: any(d.is_target and d.located for d in m.markers)), 60,
@@ -94,9 +100,11 @@ def test_camera_and_vision_nodes_find_the_target_and_the_surface(rospy_node, spa
         target = next(d for d in found.markers if d.is_target)
         assert (target.cell_row, target.cell_col) == (3, 3) and target.marker_id == 0
         assert abs(target.position.x - 1.25) < 0.125 and abs(target.position.y - 1.25) < 0.125
-        assert found.header.frame_id == "map" and found.image_width == 256 and 0.0 <= found.pose_age_s <= 0.1
+        assert found.header.frame_id == "map" and found.image_width == 256 and 0.0 <= found.pose_age_s <= 0.2
+        assert found.image_frame_id == "camera_optical"   # located through tf2: map -> base_link -> camera_optical
         frame = wait_until(lambda: images.find(lambda m: True), 20, "a camera image on /camera/image_raw")
         assert (frame.encoding, frame.width, frame.height, frame.step) == ("rgb8", 256, 192, 768)
+        assert frame.header.frame_id == "camera_optical"
         assert wait_until(lambda: annotated.find(lambda m: m.format == "jpeg" and len(m.data) > 1000), 20,
                           "an annotated jpeg")
 
@@ -116,9 +124,12 @@ def test_malformed_images_are_dropped_with_a_warning_naming_the_topic(rospy_node
     from sensor_msgs.msg import Image
     from uav4pe_msgs.msg import SurfaceObservation
 
+    from uav4pe_msgs.msg import MarkerDetectionArray
     vision = spawn(sys.executable, "-m", "uav4pe_vision.vision_node", "__name:=vision_bad_input",
-                   "image:=/vt/bad_image", "_use_camera_info:=false")
+                   "image:=/vt/bad_image", "_use_camera_info:=false", "_tf_wait_s:=0.05",
+                   "_camera_frame:=vt_no_such_camera")
     surface = Latest(rospy_node, "/vision_bad_input/surface", SurfaceObservation)
+    markers = Latest(rospy_node, "/vision_bad_input/markers", MarkerDetectionArray)
     pub = rospy_node.Publisher("/vt/bad_image", Image, queue_size=10)
     wait_until(lambda: pub.get_num_connections() > 0, 30, "the vision node to subscribe /vt/bad_image")
 
@@ -143,9 +154,12 @@ def test_malformed_images_are_dropped_with_a_warning_naming_the_topic(rospy_node
         time.sleep(0.2)
     obs = surface.find(lambda m: True)
     assert obs is not None and obs.surface_type == SurfaceObservation.SAFE
+    # no camera pose in tf2 for this frame: the frame is still processed, its markers cannot be located
+    assert wait_until(lambda: markers.find(lambda m: True), 10, "markers").pose_age_s == -1.0
     assert vision.poll() is None
     log = stop_and_read(vision)
     assert "dropped a frame on /vt/bad_image: unsupported encoding 'yuv422'" in log
+    assert "no camera pose map -> vt_no_such_camera" in log
 
 
 def test_bad_parameters_stop_the_vision_node_with_a_one_line_error(rospy_node, spawn):

@@ -28,6 +28,38 @@ R_BODY_CAMERA = np.array([[0.0, -1.0, 0.0],
                           [0.0, 0.0, -1.0]])
 
 
+def mount_rotation(camera_yaw_body_rad: float = 0.0) -> np.ndarray:
+    """R_body_camera of a downward camera turned by ``camera_yaw_body_rad`` about the body's vertical axis (the
+    base_link -> camera_optical rotation of the tf tree)."""
+    if camera_yaw_body_rad == 0.0:
+        return R_BODY_CAMERA.copy()
+    c, s = math.cos(camera_yaw_body_rad), math.sin(camera_yaw_body_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ R_BODY_CAMERA
+
+
+def mount_yaw(rotation_body_camera) -> float:
+    """The camera yaw of a base_link -> camera_optical rotation; ValueError unless it looks straight down (within
+    about 0.5 degree) as the downward camera model assumes."""
+    turn = np.asarray(rotation_body_camera, float) @ R_BODY_CAMERA.T  # = Rz(yaw) for a downward camera
+    yaw = math.atan2(turn[1, 0], turn[0, 0])
+    if not np.allclose(turn, mount_rotation(yaw) @ R_BODY_CAMERA.T, atol=1e-2):
+        raise ValueError("the camera mount does not look straight down (rotation %s)"
+                         % np.round(rotation_body_camera, 3).tolist())
+    return yaw
+
+
+@dataclass(frozen=True)
+class OpticalPose:
+    """The camera's pose in the world as tf2 gives it (map -> camera_optical): R_world_camera and the optical
+    centre. Usable wherever a CameraPose is (both provide ``camera_in_world``)."""
+
+    rotation_world_camera: np.ndarray
+    centre_m: np.ndarray
+
+    def camera_in_world(self) -> Tuple[np.ndarray, np.ndarray]:
+        return np.asarray(self.rotation_world_camera, float), np.asarray(self.centre_m, float)
+
+
 @dataclass(frozen=True)
 class PinholeCamera:
     """Intrinsics of a pinhole camera in pixels, OpenCV convention (pixel centres at integer coordinates).
@@ -107,11 +139,7 @@ class CameraPose:
         """(R_world_camera, camera centre in the world)."""
         r_wb = self.rotation_world_body()
         centre = np.array([self.x_m, self.y_m, self.z_m]) + r_wb @ np.asarray(self.camera_offset_body_m, float)
-        r_bc = R_BODY_CAMERA
-        if self.camera_yaw_body_rad != 0.0:
-            c, s = math.cos(self.camera_yaw_body_rad), math.sin(self.camera_yaw_body_rad)
-            r_bc = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ R_BODY_CAMERA
-        return r_wb @ r_bc, centre
+        return r_wb @ mount_rotation(self.camera_yaw_body_rad), centre
 
 
 def ground_to_image_homography(camera: PinholeCamera, pose: CameraPose, ground_z_m: float = 0.0) -> np.ndarray:

@@ -9,6 +9,7 @@ Subscribes
 Publishes
   ~pose (geometry_msgs/PoseStamped) and ~odom (nav_msgs/Odometry) every dynamics tick (50 Hz of ROS time);
   ~status (uav4pe_msgs/VehicleStatus) every navigation tick (5 Hz); ~battery (sensor_msgs/BatteryState) at 1 Hz;
+  TF map -> ~body_frame (tf2), the UAV's pose, with every status (the emulator owns the vehicle's pose);
   /clock (rosgraph_msgs/Clock) when ~publish_clock is true: every dynamics tick, or in lock-step every
   navigation tick (ROS time then moves in navigation ticks, which is all the other nodes wait on).
   ~pose and ~odom are skipped while nobody subscribes.
@@ -20,7 +21,7 @@ Parameters
       the uavasr dynamics (uav4pe_environments.dynamics.DynamicsParams).
   ~battery_model ("draining" | "constant"), ~battery_initial_fraction (1.0), ~flight_endurance_s (600),
       ~charge_time_s (1200), ~battery_constant_fraction (0.58): the battery (uav4pe_environments.battery).
-  ~status_rate_hz (5): the navigation tick rate; must divide ~rate_hz.
+  ~status_rate_hz (5): the navigation tick rate; must divide ~rate_hz. ~body_frame (str, "base_link").
   ~publish_clock (bool, true): own /clock (the launch file sets /use_sim_time).
   ~speed (float, 0): simulated seconds per wall-clock second; 0 runs as fast as the lock-step allows.
   ~lockstep (bool, true): after each status message wait for the navigation's ~command of that tick before
@@ -35,6 +36,7 @@ import threading
 import time
 
 import rospy
+import tf2_ros
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
@@ -43,17 +45,29 @@ from std_srvs.srv import SetBool, SetBoolResponse
 from uav4pe_msgs.msg import VehicleCommand, VehicleStatus
 from uav4pe_msgs.srv import SetMode, SetModeResponse
 
+from uav4pe_environments import frames, ros_frames
 from uav4pe_environments.battery import BatteryParams
 from uav4pe_environments.dynamics import DynamicsParams
 from uav4pe_environments.schedule import reached
 from uav4pe_environments.vehicle import EmulatedVehicle
 
-MAP_FRAME = "map"
-BODY_FRAME = "base_link"
+MAP_FRAME = ros_frames.MAP_FRAME
 
 
 def _finite(*values):
     return all(math.isfinite(v) for v in values)
+
+
+def battery_message(stamp, frame_id, fraction, armed):
+    """The sensor_msgs/BatteryState of the emulated 3S LiPo (9.9 V empty .. 12.6 V full, linear)."""
+    battery = BatteryState(percentage=fraction, voltage=9.9 + 2.7 * fraction, current=float("nan"),
+                           charge=float("nan"), capacity=float("nan"), design_capacity=float("nan"), present=True,
+                           power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING if armed
+                           else BatteryState.POWER_SUPPLY_STATUS_NOT_CHARGING,
+                           power_supply_health=BatteryState.POWER_SUPPLY_HEALTH_UNKNOWN,
+                           power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO, location="uavasr")
+    battery.header.stamp, battery.header.frame_id = stamp, frame_id
+    return battery
 
 
 def command_problem(msg):
@@ -73,8 +87,10 @@ class EmulatorNode:
     """Owns an EmulatedVehicle. Callbacks only apply requests under a lock; the main loop steps and publishes."""
 
     def __init__(self, vehicle, speed, publish_clock, status_rate_hz, lockstep, lockstep_timeout_s,
-                 startup_timeout_s):
+                 startup_timeout_s, body_frame=ros_frames.BODY_FRAME):
         self.vehicle = vehicle
+        self.body_frame = body_frame
+        self.tf = tf2_ros.TransformBroadcaster()
         self.speed = speed
         self.lock = threading.Lock()
         rate = vehicle.dynamics.params.rate_hz
@@ -126,7 +142,7 @@ class EmulatorNode:
         if not _finite(p.x, p.y, p.z, q.z, q.w):
             self._reject("a position setpoint with a non-finite field")
             return
-        yaw = 2.0 * math.atan2(q.z, q.w) if (q.z or q.w) else 0.0
+        yaw = frames.quaternion_to_yaw(q.w, q.x, q.y, q.z)
         with self.lock:
             self.vehicle.send_position_target(p.x, p.y, p.z, yaw)
 
@@ -168,26 +184,22 @@ class EmulatorNode:
             self.pub_clock.publish(Clock(clock=stamp))
         if boundary:
             self.publish_status(s, stamp)
+            self.tf.sendTransform(ros_frames.transform_stamped(stamp, MAP_FRAME, self.body_frame,
+                                                               (s["x"], s["y"], s["z"]),
+                                                               frames.yaw_to_quaternion(s["yaw"])))
+        if tick % self.ticks_per_battery == 0:
+            self.pub_battery.publish(battery_message(stamp, self.body_frame, s["battery"], s["armed"]))
         if self.pub_pose.get_num_connections() == 0 and self.pub_odom.get_num_connections() == 0 \
                 and tick % self.ticks_per_battery != 0:
             return boundary
-        pose = PoseStamped()
-        pose.header.stamp, pose.header.frame_id = stamp, MAP_FRAME
-        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = s["x"], s["y"], s["z"]
-        pose.pose.orientation.z, pose.pose.orientation.w = math.sin(s["yaw"] / 2.0), math.cos(s["yaw"] / 2.0)
+        pose = ros_frames.pose_stamped(stamp, (s["x"], s["y"], s["z"]), frames.yaw_to_quaternion(s["yaw"]))
         self.pub_pose.publish(pose)
         odom = Odometry()
         odom.header = pose.header
-        odom.child_frame_id = BODY_FRAME
+        odom.child_frame_id = self.body_frame
         odom.pose.pose = pose.pose
         odom.twist.twist.linear.x, odom.twist.twist.linear.y, odom.twist.twist.linear.z = s["vx"], s["vy"], s["vz"]
         self.pub_odom.publish(odom)
-        if tick % self.ticks_per_battery == 0:
-            bat = BatteryState(percentage=s["battery"], present=True, voltage=9.9 + 2.7 * s["battery"],
-                               power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING if s["armed"]
-                               else BatteryState.POWER_SUPPLY_STATUS_NOT_CHARGING)
-            bat.header.stamp = stamp
-            self.pub_battery.publish(bat)
         return boundary
 
     def publish_status(self, s, stamp):
@@ -282,7 +294,8 @@ def main(argv=None):
     node = EmulatorNode(EmulatedVehicle(dyn, bat), speed, bool(rospy.get_param("~publish_clock", True)),
                         status_rate_hz, bool(rospy.get_param("~lockstep", True)),
                         float(rospy.get_param("~lockstep_timeout_s", 30.0)),
-                        float(rospy.get_param("~startup_timeout_s", 120.0)))
+                        float(rospy.get_param("~startup_timeout_s", 120.0)),
+                        str(rospy.get_param("~body_frame", ros_frames.BODY_FRAME)))
     rospy.loginfo("emulator: uavasr dynamics at %.0f Hz, battery %s, speed %s, lock-step %s", dyn.rate_hz,
                   bat.model, "max" if speed == 0 else "%gx" % speed, node.lockstep)
     node.run()

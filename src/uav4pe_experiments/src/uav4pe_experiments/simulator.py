@@ -43,8 +43,8 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     ``max_run_time_s`` is required.
 
     ``vision`` runs the emulated camera and the detector in the loop (True: a
-    ``uav4pe_vision.in_the_loop.VisionInTheLoop`` at its default camera rate, seeded with ``seed``; or such an
-    object): at each camera frame time (``vision.rate_hz``; an object without one is asked at every tick)
+    ``uav4pe_vision.in_the_loop.VisionInTheLoop`` at its default camera rate, seeded with ``seed``, with the
+    hardware manifest's camera mount; or such an object): at each camera frame time (``vision.rate_hz``; an object without one is asked at every tick)
     ``vision.process(now, x, y, z, yaw)`` returns a vision result or None, which goes to the executor
     (``observe_vision``), and the target is found by the camera (``target_detection: vision``, the settings name
     gets "+vision"). The wall time it costs is ``timing["vision_s"]``.
@@ -58,8 +58,12 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     grid_map, nav_config = setup.grid, setup.nav_config
     steps_per_tick = _steps_per_tick(nav_config)
     if vision is True:
+        from uav4pe_environments.camera import CameraConfig
+        from uav4pe_hardware.manifest import load_manifest
         from uav4pe_vision.in_the_loop import VisionInTheLoop
-        vision = VisionInTheLoop(grid_map, seed=seed)  # its default camera rate, as simulation.launch
+        mount = load_manifest().camera_mount   # the camera where the ROS modes' tf tree puts it
+        camera = CameraConfig(camera_offset_body_m=mount.offset_body_m, camera_yaw_body_rad=mount.yaw_body_rad)
+        vision = VisionInTheLoop(grid_map, camera_config=camera, seed=seed)  # its default rate, as simulation.launch
     rate = getattr(vision, "rate_hz", None) if with_vision else None
     settings = LoopSettings(planning_period_s=decision_period_s, vision_rate_hz=0.0 if rate is None else float(rate))
     if policy is None:

@@ -31,6 +31,16 @@ class PreflightThresholds:
 
 
 @dataclasses.dataclass(frozen=True)
+class CameraMount:
+    """The downward camera on the body: its optical centre in base_link (FLU, metres) and the turn of the image top
+    from the body's forward direction about the vertical axis (radians); the base_link -> camera_optical
+    transform."""
+
+    offset_body_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    yaw_body_rad: float = 0.0
+
+
+@dataclasses.dataclass(frozen=True)
 class HardwareManifest:
     name: str
     fcu_url: str
@@ -44,6 +54,7 @@ class HardwareManifest:
     flying_area_m: Tuple[float, float]
     preflight: PreflightThresholds
     parameters_file: str
+    camera_mount: CameraMount
     raw: Dict[str, Any]
 
 
@@ -53,7 +64,7 @@ _REQUIRED = {
     "propulsion": {"motors": {"count": int, "kv": int}, "escs": {"count": int, "continuous_current_a": float}},
     "autopilot": {"board": str, "px4_target": str, "firmware": str, "firmware_version": str, "parameters": str},
     "companion": {"board": str, "os": str, "ros": str},
-    "camera": {"model": str},
+    "camera": {"model": str, "offset_body_m": list, "yaw_body_rad": float},
     "payload": list,
     "battery": {"chemistry": str, "cells": int, "capacity_mah": float, "voltage_range_v": list,
                 "endurance_min": float},
@@ -112,6 +123,9 @@ def load_manifest(path: Optional[str] = None) -> HardwareManifest:
     if data["link"]["fcu_url"].rsplit(":", 1)[-1] != str(data["link"]["baud"]):
         raise ManifestError("%s: key 'link.fcu_url' must end with the baud rate of 'link.baud' (%d)"
                             % (path, data["link"]["baud"]))
+    offset = data["camera"]["offset_body_m"]
+    if len(offset) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in offset):
+        raise ManifestError("%s: key 'camera.offset_body_m' must be [x, y, z] in metres (body axes)" % path)
     area = data["localisation"]["flying_area_m"]
     if len(area) != 2 or min(area) <= 0:
         raise ManifestError("%s: key 'localisation.flying_area_m' must be [x_m, y_m], both > 0" % path)
@@ -123,7 +137,8 @@ def load_manifest(path: Optional[str] = None) -> HardwareManifest:
         endurance_min=float(battery["endurance_min"]), mocap_pose_topic=data["localisation"]["pose_topic"],
         flying_area_m=tuple(float(v) for v in area),
         preflight=PreflightThresholds(**{k: float(v) for k, v in data["preflight"].items()}),
-        parameters_file=data["autopilot"]["parameters"], raw=data)
+        parameters_file=data["autopilot"]["parameters"],
+        camera_mount=CameraMount(tuple(float(v) for v in offset), float(data["camera"]["yaw_body_rad"])), raw=data)
 
 
 def load_px4_params(path: Optional[str] = None) -> Dict[str, float]:

@@ -11,13 +11,18 @@ Publishes
   ~status (uav4pe_msgs/VehicleStatus) every navigation tick (~status_rate_hz of ROS time), from the autopilot's
       telemetry; ~pose (geometry_msgs/PoseStamped) at ~pose_rate_hz; ~battery (sensor_msgs/BatteryState) at 1 Hz;
       ~safety (std_msgs/String, latched): why the safety layer landed the UAV ("" while all is well);
-  /clock (rosgraph_msgs/Clock) when ~publish_clock: the mission clock, 0 at start-up, running ~speed times the
-      wall clock (the emulator's physics speed; 1 for PX4 SITL and the real UAV). The navigation and the planner
-      count mission time from 0 on it, as in simulation mode.
+  TF map -> ~body_frame (tf2) at ~pose_rate_hz, the autopilot's pose (the bridge owns the vehicle's pose here);
+  /diagnostics (diagnostic_msgs/DiagnosticArray, diagnostic_updater, 1 Hz of ROS time): "MAVLink link" (heartbeat
+      age, link losses, frames lost, mode, setpoint stream, rejected messages, safety) and "battery";
+  /clock (rosgraph_msgs/Clock) when ~publish_clock (the emulation mode): the mission clock, 0 at start-up, running
+      ~speed times the wall clock (the emulator's physics speed; 1 for PX4 SITL). Without it (the real mode) every
+      stamp is ROS time, which is then the wall clock, like the motion capture's and the camera's.
 Parameters
-  ~fcu_url (str, "udp://127.0.0.1:14540@127.0.0.1:14580"): autopilot link URL (uav4pe_hardware.mavlink_transport);
+  ~fcu_url (str, "udp://127.0.0.1:14540@127.0.0.1:14580"): autopilot link URL (uav4pe_hardware.mavlink_transport),
+      or param:NAME for the URL in the parameter NAME (uav4pe_hardware.link_params: emulation.launch's free port);
       nothing listens beyond loopback unless the URL names another address.
-  ~connect_timeout_s (30.0), ~speed (1.0), ~publish_clock (true), ~status_rate_hz (5.0), ~pose_rate_hz (30.0).
+  ~connect_timeout_s (30.0), ~speed (1.0), ~publish_clock (true), ~status_rate_hz (5.0), ~pose_rate_hz (30.0),
+  ~body_frame (str, "base_link").
   ~geofence_side_m (4.0; 0 disables), ~geofence_max_height_m (2.5), ~geofence_centre_x (0.0), ~geofence_centre_y
       (0.0): the flying area; leaving it lands the UAV and blocks further take-offs.
   ~forward_mocap (false): subscribe ~mocap and forward it.
@@ -30,18 +35,25 @@ import sys
 import threading
 import time
 
+import diagnostic_updater
 import rospy
+import tf2_ros
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Empty, String
 from uav4pe_msgs.msg import VehicleCommand, VehicleStatus
 
-from uav4pe_environments import frames
+from uav4pe_environments import frames, ros_frames
+from uav4pe_hardware import link_params
 from uav4pe_hardware.mavlink_link import LANDED_ON_GROUND, LinkConfig, MavlinkLink
 from uav4pe_hardware.mavlink_vehicle import Geofence, MavlinkVehicle
 
-MAP_FRAME = "map"
+MAP_FRAME = ros_frames.MAP_FRAME
+#: the heartbeat age above which the link diagnostic warns (PX4 sends 1 Hz; the link counts as lost at 2 s)
+HEARTBEAT_WARN_S = 1.5
+LOW_BATTERY_WARN = 0.3
 DEFAULT_FCU_URL = "udp://127.0.0.1:14540@127.0.0.1:14580"
 
 
@@ -49,8 +61,14 @@ class MavlinkBridge:
     """Callbacks convert and hand over; the main loop owns the clock and publishing."""
 
     def __init__(self, vehicle: MavlinkVehicle, speed: float, publish_clock: bool, status_rate_hz: float,
-                 pose_rate_hz: float, forward_mocap: bool, mocap_monitor=None):
+                 pose_rate_hz: float, forward_mocap: bool, mocap_monitor=None, body_frame=ros_frames.BODY_FRAME):
         self.vehicle = vehicle
+        self.body_frame = body_frame
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.diagnostics = diagnostic_updater.Updater()
+        self.diagnostics.setHardwareID(vehicle.link.config.url)
+        self.diagnostics.add("MAVLink link", self.diagnose_link)
+        self.diagnostics.add("battery", self.diagnose_battery)
         self.link = vehicle.link
         self.speed = speed
         self.status_rate_hz = status_rate_hz
@@ -128,28 +146,69 @@ class MavlinkBridge:
         return t
 
     def publish_pose(self, stamp):
+        """The pose topic and the map -> base_link transform, from the autopilot's position and attitude."""
         t = self.link.telemetry()
-        if t.position_enu_m is None or self.pub_pose.get_num_connections() == 0:
+        if t.position_enu_m is None or not all(math.isfinite(c) for c in t.position_enu_m):
             return
-        pose = PoseStamped()
-        pose.header.stamp, pose.header.frame_id = stamp, MAP_FRAME
-        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = t.position_enu_m
-        if t.attitude_rpy_enu_rad is not None:
-            w, x, y, z = frames.euler_to_quaternion(*t.attitude_rpy_enu_rad)
-            pose.pose.orientation.w, pose.pose.orientation.x = w, x
-            pose.pose.orientation.y, pose.pose.orientation.z = y, z
-        else:
-            pose.pose.orientation.w = 1.0
-        self.pub_pose.publish(pose)
+        q = frames.euler_to_quaternion(*t.attitude_rpy_enu_rad) if t.attitude_rpy_enu_rad is not None else \
+            (1.0, 0.0, 0.0, 0.0)
+        self.tf.sendTransform(ros_frames.transform_stamped(stamp, MAP_FRAME, self.body_frame, t.position_enu_m, q))
+        if self.pub_pose.get_num_connections() > 0:
+            self.pub_pose.publish(ros_frames.pose_stamped(stamp, t.position_enu_m, q))
 
     def publish_battery(self, stamp):
         t = self.link.telemetry()
         battery = BatteryState(percentage=t.battery_remaining if math.isfinite(t.battery_remaining) else float("nan"),
-                               voltage=t.battery_voltage_v, current=t.battery_current_a, present=True,
+                               voltage=t.battery_voltage_v, current=t.battery_current_a, charge=float("nan"),
+                               capacity=float("nan"), design_capacity=float("nan"), present=True,
                                power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING if t.armed
-                               else BatteryState.POWER_SUPPLY_STATUS_NOT_CHARGING)
-        battery.header.stamp = stamp
+                               else BatteryState.POWER_SUPPLY_STATUS_NOT_CHARGING,
+                               power_supply_health=BatteryState.POWER_SUPPLY_HEALTH_UNKNOWN,
+                               power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO,
+                               location="autopilot %d" % t.autopilot_system)
+        battery.header.stamp, battery.header.frame_id = stamp, self.body_frame
         self.pub_battery.publish(battery)
+
+    # --- diagnostics (diagnostic_updater tasks; called from the main loop) -------------------------------------
+    def diagnose_link(self, stat):
+        t = self.link.telemetry()
+        stats = self.link.stats
+        age = time.monotonic() - t.heartbeat_time_s if math.isfinite(t.heartbeat_time_s) else math.inf
+        if t.link_lost or not t.connected:
+            stat.summary(DiagnosticStatus.ERROR, "link lost" if t.link_lost else "no heartbeat yet")
+        elif self.vehicle.safety_reason:
+            stat.summary(DiagnosticStatus.ERROR, "safety landing: %s" % self.vehicle.safety_reason)
+        elif age > HEARTBEAT_WARN_S or t.failsafe_active:
+            stat.summary(DiagnosticStatus.WARN, "autopilot failsafe" if t.failsafe_active else
+                         "heartbeat %.1f s old" % age)
+        else:
+            stat.summary(DiagnosticStatus.OK, "connected, %s%s" % (t.mode, ", armed" if t.armed else ""))
+        stat.add("url", self.link.config.url)
+        stat.add("autopilot", "%d/%d" % (t.autopilot_system, t.autopilot_component))
+        stat.add("mode", t.mode)
+        stat.add("armed", str(t.armed))
+        stat.add("landed state", t.landed_state_name)
+        stat.add("heartbeat age (s)", "%.2f" % age)
+        stat.add("heartbeats received", str(stats.heartbeats_in))
+        stat.add("link losses", str(stats.link_losses))
+        stat.add("frames lost (sequence gaps)", str(stats.sequence_gaps))
+        stat.add("position rate (Hz)", "%.1f" % self.link.position_rate_hz())
+        stat.add("setpoints sent", str(stats.setpoints_out))
+        stat.add("rejected ROS messages", str(self.rejected))
+        return stat
+
+    def diagnose_battery(self, stat):
+        t = self.link.telemetry()
+        if not math.isfinite(t.battery_remaining):
+            stat.summary(DiagnosticStatus.WARN, "no battery report yet")
+        elif t.battery_remaining < LOW_BATTERY_WARN:
+            stat.summary(DiagnosticStatus.WARN, "low: %.0f %%" % (100 * t.battery_remaining))
+        else:
+            stat.summary(DiagnosticStatus.OK, "%.0f %%" % (100 * t.battery_remaining))
+        stat.add("remaining", "%.3f" % t.battery_remaining)
+        stat.add("voltage (V)", "%.2f" % t.battery_voltage_v)
+        stat.add("current (A)", "%.2f" % t.battery_current_a)
+        return stat
 
     def run(self):
         """The mission clock: /clock every 10 ms of wall time, status / pose / battery on their ROS-time grids."""
@@ -177,6 +236,7 @@ class MavlinkBridge:
                 self.publish_battery(rospy.Time.from_sec(mission_s) if self.pub_clock is not None else
                                      rospy.Time.now())
                 next_battery = mission_s + 1.0
+            self.diagnostics.update()
             time.sleep(0.01)
 
 
@@ -196,7 +256,7 @@ def _preflight(link, monitor, min_battery, sample_s, require_mocap):
 def main(argv=None):
     rospy.init_node("mavlink", argv=argv if argv is not None else sys.argv)
     try:
-        url = str(rospy.get_param("~fcu_url", DEFAULT_FCU_URL))
+        url = link_params.resolve(str(rospy.get_param("~fcu_url", DEFAULT_FCU_URL)), rospy.get_param)
         speed = float(rospy.get_param("~speed", 1.0))
         if not (speed > 0 and math.isfinite(speed)):
             raise ValueError("~speed must be > 0, got %r" % speed)
@@ -219,7 +279,8 @@ def main(argv=None):
         from uav4pe_hardware.preflight import MocapMonitor
         monitor = MocapMonitor()
     bridge = MavlinkBridge(vehicle, speed, bool(rospy.get_param("~publish_clock", True)), status_rate_hz,
-                           float(rospy.get_param("~pose_rate_hz", 30.0)), forward_mocap, monitor)
+                           float(rospy.get_param("~pose_rate_hz", 30.0)), forward_mocap, monitor,
+                           str(rospy.get_param("~body_frame", ros_frames.BODY_FRAME)))
     try:
         vehicle.connect(float(rospy.get_param("~connect_timeout_s", 30.0)))
     except Exception as err:  # no heartbeat / link error: say so and end the launch

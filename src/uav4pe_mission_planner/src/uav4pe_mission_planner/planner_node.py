@@ -1,27 +1,34 @@
-"""The mission planner node: one planner decision per planning period, on ROS time.
+"""The mission planner node: one planner decision per planning period, on the mission clock.
 
 Subscribes
-  ~state (uav4pe_msgs/MissionState, default /uav4pe_navigation/state): the navigation's flight state, the
-      planner's observation. Messages with an unknown flight state are rejected with a throttled warning.
+  ~state (uav4pe_msgs/MissionState, remapped to the navigation's): the navigation's flight state, the planner's
+      observation, with the mission time of its tick, the tick period and the mission clock's origin. Messages with
+      an unknown flight state are rejected with a throttled warning.
 Publishes
-  ~command (uav4pe_msgs/Action, latched): each decision, stamped with its due time, with the planner information
-      (tree queries, planning time, root values and visits, belief before the decision).
+  ~command (uav4pe_msgs/Action, latched): each decision, stamped with the ROS time of its due time, with the planner
+      information (tree queries, planning time, root values and visits, belief before the decision).
+  /diagnostics (diagnostic_updater, 1 Hz of ROS time): "planner" (decisions, planning time, the next due time; WARN
+      when a decision is late).
 Parameters
   ~conf (str, "conf7.1"): configuration name (a shipped YAML or an original INI) or a file path.
   ~seed (int, 0): seed of the planner's random generator.
-  ~planning_period_s (float, 10.0): ROS time between two decisions; ~first_decision_s (float, 0.0): due time of
-      the first, counted from ROS time 0 under sim time, else from the node's start.
-  ~state_period_s (float, 0.2): the navigation's tick; decision k observes the mission state stamped one tick
-      before its due time (as the headless simulator does), waiting up to ~state_wait_s (2.0) wall seconds for it.
-Decisions stop after the configuration's nSteps. A configuration that does not load makes the node exit at once
-with the loader's message (the launch then stops, as the node is required).
+  planning_period_s (float, 10.0) and first_decision_s (float, 0.0), from the mission's namespace (mission.launch
+      sets them once there, for the navigation as well): decision k is due at mission time first + k * period.
+  ~state_wait_s (2.0): decision k observes the mission state of the navigation tick before its due time (as the
+      headless simulator does), waiting up to this many wall seconds for it.
+Mission time: under sim time (the emulated modes) ROS time itself; on the wall clock (real mode) ROS time minus the
+navigation's mission_start, which the node takes from the first MissionState. Decisions stop after the
+configuration's nSteps. A configuration that does not load makes the node exit at once with the loader's message
+(the launch then stops, as the node is required).
 """
 import math
 import sys
 import threading
 import time
 
+import diagnostic_updater
 import rospy
+from diagnostic_msgs.msg import DiagnosticStatus
 from rosgraph_msgs.msg import Clock
 from uav4pe_msgs.msg import Action, MissionState
 
@@ -35,17 +42,22 @@ from uav4pe_mission_planner.policy import make_policy
 class PlannerNode:
     """Wires the policy to ROS; the decision loop runs in the main thread, callbacks only store the state."""
 
-    def __init__(self, policy, n_steps, period_s, first_decision_s, state_period_s, state_wait_s):
+    def __init__(self, policy, n_steps, period_s, first_decision_s, state_wait_s):
         self.policy = policy
         self.n_steps = n_steps
         self.period_s = period_s
         self.first_decision_s = first_decision_s
-        self.state_period_s = state_period_s
         self.state_wait_s = state_wait_s
         self.cond = threading.Condition()
-        self.latest = None          # (stamp_s, flight_state)
+        self.latest = None          # the latest MissionState
         self.decisions = 0
+        self.origin_ns = 0          # ROS time of mission time 0
+        self.next_due_s = first_decision_s
+        self.last_planning_s = math.nan
         self.pub = rospy.Publisher("~command", Action, queue_size=10, latch=True)
+        self.diagnostics = diagnostic_updater.Updater()
+        self.diagnostics.setHardwareID("none")
+        self.diagnostics.add("planner", self.diagnose)
         rospy.Subscriber("~state", MissionState, self.on_state, queue_size=50)
 
     def on_state(self, msg):
@@ -54,59 +66,95 @@ class PlannerNode:
                                    % msg.flight_state)
             return
         with self.cond:
-            self.latest = (msg.header.stamp.to_sec(), int(msg.flight_state))
+            self.latest = msg
             self.cond.notify_all()
+
+    def wait_for_mission_start(self):
+        """The navigation's mission clock origin (ROS nanoseconds) from its first state; None on shutdown."""
+        with self.cond:
+            while not rospy.is_shutdown():
+                if self.latest is not None:
+                    return self.latest.mission_start.to_nsec()
+                self.cond.wait(0.1)
+        return None
 
     def _observation(self, due_s):
         """The flight state of the tick before `due_s` (or the latest one after a wall-clock wait)."""
-        wanted = due_s - self.state_period_s
         deadline = time.monotonic() + self.state_wait_s
         with self.cond:
             while not rospy.is_shutdown():
-                if self.latest is not None and reached(self.latest[0], wanted, CLOCK_TOLERANCE_S):
+                latest = self.latest
+                if latest is not None and reached(latest.mission_time_s, due_s - latest.tick_period_s,
+                                                  CLOCK_TOLERANCE_S):
                     break
                 left = deadline - time.monotonic()
                 if left <= 0:
                     break
                 self.cond.wait(min(left, 0.1))
-            return None if self.latest is None else self.latest[1]
+            return None if self.latest is None else int(self.latest.flight_state)
 
-    def run(self, origin_s, now_s=0.0):
-        """Decide at every due time from `now_s` on: a planner (re)started mid-mission (more than one period after
-        the first due time) joins at the next due time instead of replaying the decisions it missed (its policy
-        starts again from the initial belief)."""
+    def run(self, origin_ns, now_s=0.0):
+        """Decide at every due time (mission seconds) from `now_s` on: a planner (re)started mid-mission (more than
+        one period after the first due time) joins at the next due time instead of replaying the decisions it
+        missed (its policy starts again from the initial belief)."""
         self.policy.reset()
+        self.origin_ns = origin_ns
         last_action = None
-        schedule = Periodic(self.period_s, origin_s + self.first_decision_s, what="~planning_period_s")
+        schedule = Periodic(self.period_s, self.first_decision_s, what="planning_period_s")
         first_slot = schedule.join_index(now_s)  # at once within the first period, else the next due time
         while not rospy.is_shutdown() and self.decisions < self.n_steps:
             due = schedule.time_of(first_slot + self.decisions)
-            if not wait_until(due):
+            self.next_due_s = due
+            stamp_ns = origin_ns + int(round(due * 1e9))
+            if not wait_until(stamp_ns * 1e-9, self.diagnostics.update):
                 return
             if last_action is not None:
                 observation = self._observation(due)
                 if observation is not None:
                     self.policy.observe(last_action, observation)
+            start = time.perf_counter()
             action, info = self.policy.act()
+            self.last_planning_s = time.perf_counter() - start
             self.decisions += 1
             last_action = int(action)
-            self.pub.publish(action_message(action, self.decisions, info, rospy.Time.from_sec(due)))
+            self.pub.publish(action_message(action, self.decisions, info,
+                                            rospy.Time(stamp_ns // 10 ** 9, stamp_ns % 10 ** 9)))
+        self.next_due_s = math.nan
+
+    def diagnose(self, stat):
+        now_s = rospy.get_rostime().to_nsec() * 1e-9 - self.origin_ns * 1e-9
+        late = math.isfinite(self.next_due_s) and now_s > self.next_due_s + self.period_s
+        if late:
+            stat.summary(DiagnosticStatus.WARN, "decision due at %.1f s is late" % self.next_due_s)
+        elif self.decisions >= self.n_steps:
+            stat.summary(DiagnosticStatus.OK, "done: %d decisions" % self.decisions)
+        else:
+            stat.summary(DiagnosticStatus.OK, "%d of %d decisions" % (self.decisions, self.n_steps))
+        stat.add("decisions", "%d / %d" % (self.decisions, self.n_steps))
+        stat.add("planning period (s)", "%.1f" % self.period_s)
+        stat.add("next due (mission s)", "%.1f" % self.next_due_s)
+        stat.add("last planning time (s)", "%.4f" % self.last_planning_s)
+        stat.add("observed state", "none yet" if self.latest is None else str(self.latest.flight_state))
+        return stat
 
 
-def wait_until(due_s):
-    """Block until ROS time reaches `due_s`; False on shutdown. (rospy.sleep is not used: under sim time, called
-    while the clock still reads 0 it counts the duration from the first clock message instead of from 0.)"""
+def wait_until(due_s, idle=lambda: None):
+    """Block until ROS time reaches `due_s`, calling `idle` (the diagnostics) while waiting; False on shutdown.
+    (rospy.sleep is not used: under sim time, called while the clock still reads 0 it counts the duration from the
+    first clock message instead of from 0.)"""
     if rospy.rostime.is_wallclock():
         while not rospy.is_shutdown():
             now_s = rospy.get_rostime().to_sec()
             if reached(now_s, due_s, CLOCK_TOLERANCE_S):
                 return True
+            idle()
             time.sleep(min(due_s - now_s, 0.1))
         return False
     cond = rospy.rostime.get_rostime_cond()
     while not rospy.is_shutdown():
         if reached(rospy.get_rostime().to_sec(), due_s, CLOCK_TOLERANCE_S):
             return True
+        idle()
         with cond:
             cond.wait(0.1)
     return False
@@ -147,29 +195,35 @@ def main(argv=None):
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise ValueError("~seed must be a non-negative integer, got %r" % (seed,))
         config = load_config(conf)
-        period_s = float(rospy.get_param("~planning_period_s", 10.0))
-        first_s = float(rospy.get_param("~first_decision_s", 0.0))
+        period_s = float(rospy.get_param("planning_period_s", 10.0))
+        first_s = float(rospy.get_param("first_decision_s", 0.0))
         if not (period_s > 0 and first_s >= 0):
-            raise ValueError("~planning_period_s must be > 0 and ~first_decision_s >= 0")
+            raise ValueError("%s must be > 0 and %s >= 0" % (rospy.resolve_name("planning_period_s"),
+                                                             rospy.resolve_name("first_decision_s")))
     except Exception as err:  # the loader's errors name the file and key: report them and stop the launch
         rospy.logfatal("mission planner: %s" % err)
         sys.stderr.write("mission planner: %s\n" % err)
         return 1
     warm_up(config, seed)
     node = PlannerNode(make_policy(config, seed), int(config.n_steps), period_s, first_s,
-                       float(rospy.get_param("~state_period_s", 0.2)), float(rospy.get_param("~state_wait_s", 2.0)))
-    if rospy.get_param("/use_sim_time", False):
-        origin = 0.0
+                       float(rospy.get_param("~state_wait_s", 2.0)))
+    if not rospy.rostime.is_wallclock():
+        origin_ns = 0   # the emulated modes' /clock is the mission clock
         try:  # the current sim time (the emulator repeats its clock until the mission has started)
             now = rospy.wait_for_message("/clock", Clock, timeout=120.0).clock.to_sec()
         except (rospy.ROSException, rospy.ROSInterruptException):
             now = 0.0
     else:
-        origin = now = rospy.get_rostime().to_sec()
+        origin_ns = node.wait_for_mission_start()   # the navigation's first tick
+        if origin_ns is None:
+            return 0
+        now = (rospy.get_rostime().to_nsec() - origin_ns) * 1e-9
     rospy.loginfo("mission planner: %s (%s), seed %d, one decision every %.1f s"
                   % (config.name, config.policy, seed, period_s))
-    node.run(origin, now)
-    rospy.spin()
+    node.run(origin_ns, now)
+    while not rospy.is_shutdown():   # the last action stands; keep reporting
+        node.diagnostics.update()
+        time.sleep(0.2)
     return 0
 
 

@@ -23,6 +23,12 @@ vision results come from. What one tick does, in this order:
 
 The harness then advances the emulated vehicle (headless) or sends the tick's command (ROS). Time only enters as
 the ``now_s`` arguments; the wall clock is read only by the injected ``timer`` (the timing report).
+
+Mission time is an offset the loop keeps (:class:`MissionClock`): the ROS harness hands it the stamps of the vehicle
+states (ROS time, integer nanoseconds) and the loop counts mission time from its origin. On the emulated modes'
+/clock, which starts at 0 with the mission, the origin is 0; in real mode every node runs on the wall clock and the
+origin is the first tick's stamp (about 1.7e9 s), so that motion capture and camera drivers started before the
+launch stamp in the same time as everything else.
 """
 from __future__ import annotations
 
@@ -63,13 +69,43 @@ class VisionObservation:
     target_position_m: Optional[Tuple[float, float]] = None
 
 
+class MissionClock:
+    """Mission time = ROS time - origin, computed on integer nanoseconds (exact: a decision stamped with the ROS
+    time of a due time maps back onto that due time). ``starts_at_first_tick``: the origin is the first stamp seen
+    (a wall clock); otherwise it is 0 (a mission clock that starts at 0, as the emulated modes' /clock)."""
+
+    def __init__(self, starts_at_first_tick: bool = False):
+        self.starts_at_first_tick = starts_at_first_tick
+        self.origin_ns: Optional[int] = None if starts_at_first_tick else 0
+
+    @property
+    def started(self) -> bool:
+        return self.origin_ns is not None
+
+    def start(self, stamp_ns: int) -> None:
+        """Fix the origin at the first tick's stamp (a no-op once started, and for a clock that starts at 0)."""
+        if self.origin_ns is None:
+            self.origin_ns = int(stamp_ns)
+
+    def mission_s(self, stamp_ns: int) -> float:
+        """The mission time of a ROS stamp (negative before the origin; 0 for any stamp while not started)."""
+        origin = self.origin_ns if self.origin_ns is not None else int(stamp_ns)
+        return (int(stamp_ns) - origin) * 1e-9
+
+    def ros_ns(self, mission_s: float) -> int:
+        """The ROS stamp (nanoseconds) of a mission time; needs the origin."""
+        if self.origin_ns is None:
+            raise RuntimeError("the mission clock has not started")
+        return self.origin_ns + int(round(mission_s * 1e9))
+
+
 @dataclasses.dataclass(frozen=True)
 class LoopSettings:
     """The schedule's settings; the field names are the navigation node's parameter names."""
 
     planning_period_s: float = 10.0
     first_decision_s: float = 0.0
-    planner_wait_s: float = 5.0          # wall seconds a due decision is waited for (ROS)
+    planner_wait_s: float = 5.0          # wall seconds a due decision is waited for (ROS; 0 in real mode)
     first_planner_wait_s: float = 60.0   # the same for the first decision (the planner may still be starting)
     planner_timeout_periods: float = 3.0
     failsafe_hover_s: float = 5.0
@@ -82,12 +118,13 @@ class LoopSettings:
             value = getattr(self, field.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise MissionSetupError("%s must be a finite number, got %r" % (field.name, value))
-        positive = ("planning_period_s", "planner_wait_s", "first_planner_wait_s", "planner_timeout_periods",
-                    "vision_wait_s", "first_vision_wait_s")
+        positive = ("planning_period_s", "planner_timeout_periods", "vision_wait_s", "first_vision_wait_s")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise MissionSetupError("%s must be > 0, got %r" % (name, getattr(self, name)))
-        for name in ("first_decision_s", "failsafe_hover_s", "vision_rate_hz"):
+        # 0: never hold a tick for a decision (the real mode: on the wall clock the world does not wait)
+        for name in ("first_decision_s", "failsafe_hover_s", "vision_rate_hz", "planner_wait_s",
+                     "first_planner_wait_s"):
             if getattr(self, name) < 0:
                 raise MissionSetupError("%s must be >= 0, got %r" % (name, getattr(self, name)))
 
@@ -140,7 +177,7 @@ class MissionLoop:
 
     def __init__(self, executor, recorder, max_run_time_s: float, settings: LoopSettings = LoopSettings(),
                  max_decisions: Optional[int] = None, warn: Optional[Callable[[str], None]] = None,
-                 timer: Callable[[], float] = time.perf_counter):
+                 timer: Callable[[], float] = time.perf_counter, clock: Optional[MissionClock] = None):
         if not (max_run_time_s > 0 and math.isfinite(max_run_time_s)):
             raise MissionSetupError("max run time must be a positive number of seconds, got %r" % (max_run_time_s,))
         self.executor = executor
@@ -149,6 +186,7 @@ class MissionLoop:
         self.max_run_time_s = float(max_run_time_s)
         self.warn = warn or logging.getLogger(__name__).warning
         self.timer = timer
+        self.clock = clock if clock is not None else MissionClock()
         self.ticks = Periodic.from_rate(executor.config.loop_rate_hz, what="the navigation loop rate")
         self.decision_times = Periodic(settings.planning_period_s, settings.first_decision_s, limit=max_decisions,
                                        what="planning_period_s")
@@ -169,8 +207,14 @@ class MissionLoop:
 
     # --- what the harnesses read ----------------------------------------------------------------------------
     def tick_time(self, stamp_s: float) -> float:
-        """The tick time of a stamp: tick index x tick period, as the headless simulator computes it."""
+        """The tick time of a mission time: tick index x tick period, as the headless simulator computes it."""
         return self.ticks.snap(stamp_s)
+
+    def tick_time_of_stamp(self, stamp_ns: int) -> float:
+        """The tick time of a ROS stamp (nanoseconds): the mission clock starts at the first one, if it starts at
+        the first tick, and the mission time is put on the tick grid."""
+        self.clock.start(stamp_ns)
+        return self.ticks.snap(self.clock.mission_s(stamp_ns))
 
     def tick_time_of(self, index: int) -> float:
         """The time of navigation tick ``index`` (ticks counted from 0 at mission time 0)."""

@@ -59,10 +59,13 @@ class MissionSetup:
 def load_mission_setup(conf: Union[str, os.PathLike] = "conf7.1", map_name: Union[str, GridMap] = "map-16A",
                        seed: int = 0, max_run_time_s: Optional[float] = None,
                        navigation: Union[str, os.PathLike, NavigationConfig] = "navigation",
-                       target_detection: str = "", with_planner_config: bool = True) -> MissionSetup:
+                       target_detection: str = "", with_planner_config: bool = True,
+                       navigation_name: Optional[str] = None) -> MissionSetup:
     """Load and check everything a mission needs.
 
-    ``max_run_time_s`` None takes the configuration's run length. ``target_detection`` ("" = the settings' value)
+    ``navigation`` is a preset name, a YAML file or a NavigationConfig (e.g. parsed from the parameter server);
+    ``navigation_name`` names the latter in the record (default "custom"). ``max_run_time_s`` None takes the
+    configuration's run length. ``target_detection`` ("" = the settings' value)
     overrides the navigation settings' ``target_detection``. With ``with_planner_config`` false (a harness that
     brings its own policy) ``conf`` is only a name and ``max_run_time_s`` is required.
     """
@@ -74,7 +77,7 @@ def load_mission_setup(conf: Union[str, os.PathLike] = "conf7.1", map_name: Unio
         raise MissionSetupError("max_run_time_s is required when a policy object is given")
     grid = map_name if isinstance(map_name, GridMap) else load_map(map_name)
     if isinstance(navigation, NavigationConfig):
-        nav_config, nav_name = navigation, "custom"
+        nav_config, nav_name = navigation, navigation_name or "custom"
     else:
         nav_config, nav_name = load_navigation_config(navigation), str(navigation)
     if target_detection and target_detection != nav_config.target_detection:

@@ -1,24 +1,30 @@
 """Conversions between the navigation core's objects and ROS messages (used by the nodes only).
 
 Incoming: planner actions to mission-loop decisions, vision results to vision observations, vehicle status checks.
-Outgoing: the mission state, the map, the map -> base_link transform, poses and the rviz view. Cells are drawn as
-one CUBE_LIST marker with a colour per cell type (`CELL_COLOURS_RGB`, also used by the rviz screenshot test to
-find the map on screen), plus the target, the UAV and a status text line.
+Outgoing: the mission state, the map (uav4pe_msgs/Map and nav_msgs/OccupancyGrid), poses and the rviz view. Cells
+are drawn as one CUBE_LIST marker with a colour per cell type (`CELL_COLOURS_RGB`, also used by the rviz screenshot
+test to find the map on screen), plus the target, the UAV, a battery gauge and a status text line.
 """
 import math
 
-from geometry_msgs.msg import Point, Pose, PoseStamped, TransformStamped
+from geometry_msgs.msg import Point
+from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import ColorRGBA
 from uav4pe_msgs.msg import Map as MapMsg
 from uav4pe_msgs.msg import MissionState, SurfaceObservation
 from visualization_msgs.msg import Marker, MarkerArray
 
-from uav4pe_environments import geometry
+from uav4pe_environments import frames, geometry, ros_frames
 from uav4pe_environments.vocabulary import N_ACTIONS, Surface, flight_state_label
 
 from uav4pe_navigation.mission import Decision, VisionObservation
 
-MAP_FRAME = "map"
+MAP_FRAME = ros_frames.MAP_FRAME
+
+# cell code -> nav_msgs/OccupancyGrid value: unknown (-1) until explored, free (0) once explored or known safe,
+# occupied (100) for dangerous ground and the boundary
+OCCUPANCY = {MapMsg.TARGET: -1, MapMsg.UNEXPLORED: -1, MapMsg.SAFE: 0, MapMsg.EXPLORED: 0, MapMsg.BOUNDARY: 100,
+             MapMsg.DANGEROUS: 100}
 
 # cell code -> (r, g, b) in 0..1; codes as in uav4pe_msgs/Map
 CELL_COLOURS_RGB = {
@@ -45,6 +51,27 @@ def map_message(grid, stamp):
     return msg
 
 
+def occupancy_grid(grid, stamp):
+    """The nav_msgs/OccupancyGrid of a navigation grid (OCCUPANCY values).
+
+    The grid's rows run towards -x and its columns towards -y (uav4pe_environments.geometry), so the occupancy
+    grid's origin is the outer corner of cell (0, 0), turned by pi about z: its i axis (width) is the row, its j
+    axis (height) the column, and data[i + j * width] is cell (row i, column j).
+    """
+    rows, cols = grid.cells.shape
+    size = grid.cell_size_m
+    msg = OccupancyGrid()
+    msg.header.stamp, msg.header.frame_id = stamp, MAP_FRAME
+    msg.info.map_load_time = stamp
+    msg.info.resolution = size
+    msg.info.width, msg.info.height = rows, cols
+    x0, y0 = geometry.cell_to_world(0, 0, size, grid.start_cell)
+    msg.info.origin.position.x, msg.info.origin.position.y = x0 + size / 2.0, y0 + size / 2.0
+    msg.info.origin.orientation = ros_frames.quaternion_msg(frames.yaw_to_quaternion(math.pi))
+    msg.data = [OCCUPANCY.get(int(code), -1) for code in grid.cells.T.ravel()]
+    return msg
+
+
 def _colour(rgb, alpha=1.0):
     return ColorRGBA(r=rgb[0], g=rgb[1], b=rgb[2], a=alpha)
 
@@ -57,17 +84,20 @@ def _marker(ns, marker_id, marker_type, stamp):
     return marker
 
 
-def mission_markers(grid, target_cell, target_found, position_enu_m, status_text, stamp):
-    """MarkerArray with the cells coloured by type, the target (once found), the UAV and a status text."""
+def mission_markers(grid, target_cell, target_found, position_enu_m, status_text, stamp, battery=None):
+    """MarkerArray with the cells coloured by type, the target (once found), the UAV, a status text and, given the
+    vehicle's sensor_msgs/BatteryState, a battery gauge beside the map."""
     size = grid.cell_size_m
+    # cells a little smaller than the grid and just above the ground, so that the OccupancyGrid (drawn at z = 0)
+    # shows between them
     cells = _marker("cells", 0, Marker.CUBE_LIST, stamp)
-    cells.scale.x = cells.scale.y = size * 0.95
+    cells.scale.x = cells.scale.y = size * 0.8
     cells.scale.z = 0.02
     rows, cols = grid.cells.shape
     for row in range(rows):
         for col in range(cols):
             x, y = geometry.cell_to_world(row, col)
-            cells.points.append(Point(x=x, y=y, z=0.0))
+            cells.points.append(Point(x=x, y=y, z=0.02))
             cells.colors.append(_colour(CELL_COLOURS_RGB.get(int(grid.cells[row, col]), (1.0, 0.0, 1.0))))
     markers = [cells]
 
@@ -96,7 +126,36 @@ def mission_markers(grid, target_cell, target_found, position_enu_m, status_text
     text.color = _colour((1.0, 1.0, 1.0))
     text.text = status_text
     markers.append(text)
+    markers += battery_gauge(grid, battery, stamp)
     return MarkerArray(markers=markers)
+
+
+def battery_gauge(grid, battery, stamp):
+    """A bar beside the map, as long as the charge (green, amber below 50 %, red below 25 %), and its reading, from
+    a sensor_msgs/BatteryState (rviz has no display of its own for it); deleted while there is none."""
+    bar = _marker("battery", 0, Marker.CUBE, stamp)
+    label = _marker("battery", 1, Marker.TEXT_VIEW_FACING, stamp)
+    if battery is None or not math.isfinite(battery.percentage):
+        bar.action = label.action = Marker.DELETE
+        return [bar, label]
+    fraction = min(1.0, max(0.0, battery.percentage))
+    rows, cols = grid.cells.shape
+    size = grid.cell_size_m
+    x_bottom, _ = geometry.cell_to_world(rows - 1, 0, size, grid.start_cell)
+    _, y_right = geometry.cell_to_world(0, cols - 1, size, grid.start_cell)
+    length = rows * size
+    bar.pose.position.x = x_bottom - size / 2.0 + length * fraction / 2.0   # from the map's bottom edge up
+    bar.pose.position.y = y_right - size / 2.0 - 0.15                        # just right of the map
+    bar.pose.position.z = 0.05
+    bar.scale.x, bar.scale.y, bar.scale.z = max(0.01, length * fraction), 0.12, 0.05
+    bar.color = _colour((0.1, 0.8, 0.1) if fraction >= 0.5 else (1.0, 0.7, 0.0) if fraction >= 0.25 else
+                        (0.9, 0.1, 0.1))
+    label.pose.position.x, label.pose.position.y, label.pose.position.z = x_bottom - size / 2.0 - 0.2, y_right, 0.3
+    label.scale.z = 0.12
+    label.color = _colour((1.0, 1.0, 1.0))
+    voltage = " %.1f V" % battery.voltage if math.isfinite(battery.voltage) and battery.voltage > 0 else ""
+    label.text = "battery %.0f %%%s" % (100.0 * fraction, voltage)
+    return [bar, label]
 
 
 def status_text(flight_state, explored_fraction, battery_fraction, target_found):
@@ -108,23 +167,17 @@ def status_text(flight_state, explored_fraction, battery_fraction, target_found)
 
 def pose_stamped(position_enu_m, yaw_rad, stamp):
     """A PoseStamped in the map frame from an ENU position and a yaw."""
-    msg = PoseStamped()
-    msg.header.stamp = stamp
-    msg.header.frame_id = MAP_FRAME
-    msg.pose = Pose()
-    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = position_enu_m
-    msg.pose.orientation.z = math.sin(yaw_rad / 2.0)
-    msg.pose.orientation.w = math.cos(yaw_rad / 2.0)
-    return msg
+    return ros_frames.pose_stamped(stamp, position_enu_m, frames.yaw_to_quaternion(yaw_rad))
 
 
 # --- incoming -----------------------------------------------------------------------------------------------------
-def decision(msg):
-    """The mission-loop Decision of a uav4pe_msgs/Action, or None for an unknown action number."""
+def decision(msg, clock):
+    """The mission-loop Decision of a uav4pe_msgs/Action (its stamp put on the mission clock: a MissionClock), or
+    None for an unknown action number."""
     if not 0 <= msg.action < N_ACTIONS:
         return None
     info = {"tree_queries": msg.tree_queries, "root_values": list(msg.root_values), "belief": list(msg.belief)}
-    return Decision(msg.header.stamp.to_sec(), int(msg.action), info)
+    return Decision(clock.mission_s(msg.header.stamp.to_nsec()), int(msg.action), info)
 
 
 def status_is_finite(msg):
@@ -133,20 +186,22 @@ def status_is_finite(msg):
     return all(math.isfinite(x) for x in (p.x, p.y, p.z, v.x, v.y, v.z, msg.battery_fraction))
 
 
-def surface_observation(msg):
-    """The VisionObservation of a uav4pe_msgs/SurfaceObservation, or None for an unknown surface type."""
+def surface_observation(msg, clock):
+    """The VisionObservation (stamped on the mission clock) of a uav4pe_msgs/SurfaceObservation, or None for an
+    unknown surface type."""
     if msg.surface_type not in tuple(Surface):
         return None
-    return VisionObservation(msg.header.stamp.to_sec(), surface_type=int(msg.surface_type))
+    return VisionObservation(clock.mission_s(msg.header.stamp.to_nsec()), surface_type=int(msg.surface_type))
 
 
-def target_observation(msg):
-    """The VisionObservation of the first located target marker of a uav4pe_msgs/MarkerDetectionArray, or None."""
+def target_observation(msg, clock):
+    """The VisionObservation (stamped on the mission clock) of the first located target marker of a
+    uav4pe_msgs/MarkerDetectionArray, or None."""
     for marker in msg.markers:
         x, y = marker.position.x, marker.position.y
         if marker.is_target and marker.located and math.isfinite(x) and math.isfinite(y):
-            return VisionObservation(msg.header.stamp.to_sec(), target_cell=(marker.cell_row, marker.cell_col),
-                                     target_position_m=(x, y))
+            return VisionObservation(clock.mission_s(msg.header.stamp.to_nsec()),
+                                     target_cell=(marker.cell_row, marker.cell_col), target_position_m=(x, y))
     return None
 
 
@@ -157,8 +212,9 @@ def live_grid(grid, executor):
                       start_cell=grid.start_cell)
 
 
-def mission_state(executor, vehicle_state, grid, emergency_reason, stamp):
-    """The uav4pe_msgs/MissionState of a navigation tick."""
+def mission_state(executor, vehicle_state, grid, emergency_reason, stamp, mission_time_s, mission_start,
+                  tick_period_s):
+    """The uav4pe_msgs/MissionState of a navigation tick (stamped with the ROS time of its vehicle state)."""
     x, y, z = vehicle_state.position_enu_m
     row, col = geometry.world_to_cell(x, y, grid.cell_size_m, grid.start_cell)
     exploration = executor.exploration
@@ -166,7 +222,8 @@ def mission_state(executor, vehicle_state, grid, emergency_reason, stamp):
                        explored_fraction=exploration.fraction, target_found=exploration.target_found,
                        battery_fraction=vehicle_state.battery_fraction, takeoff_count=executor.takeoffs,
                        command_count=executor.commands_received, emergency=bool(emergency_reason),
-                       emergency_reason=emergency_reason, mission_time_s=stamp.to_sec(),
+                       emergency_reason=emergency_reason, mission_time_s=mission_time_s,
+                       mission_start=mission_start, tick_period_s=tick_period_s,
                        surface_type=SurfaceObservation.UNKNOWN if executor.surface_type is None
                        else executor.surface_type)
     if executor.target_found_position_m is not None:
@@ -175,19 +232,11 @@ def mission_state(executor, vehicle_state, grid, emergency_reason, stamp):
     return msg
 
 
-def base_link_transform(position_enu_m, yaw_rad, stamp):
-    """The map -> base_link TransformStamped of the UAV's pose."""
-    tf = TransformStamped()
-    tf.header.stamp, tf.header.frame_id, tf.child_frame_id = stamp, MAP_FRAME, "base_link"
-    tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = position_enu_m
-    tf.transform.rotation.z, tf.transform.rotation.w = math.sin(yaw_rad / 2.0), math.cos(yaw_rad / 2.0)
-    return tf
-
-
-def mission_view(executor, grid, vehicle_state, stamp):
-    """The rviz MarkerArray of the mission now: the live map, the target, the UAV and the status text."""
+def mission_view(executor, grid, vehicle_state, stamp, battery=None):
+    """The rviz MarkerArray of the mission now: the live map, the target, the UAV, the status text and the battery
+    gauge (from the vehicle's BatteryState, if any)."""
     targets = grid.target_cells()
     found = executor.exploration.target_found
     text = status_text(executor.flight_state, executor.exploration.fraction, vehicle_state.battery_fraction, found)
     return mission_markers(live_grid(grid, executor), targets[0] if targets else None, found,
-                           vehicle_state.position_enu_m, text, stamp)
+                           vehicle_state.position_enu_m, text, stamp, battery)

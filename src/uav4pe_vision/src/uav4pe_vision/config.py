@@ -5,14 +5,16 @@ Keys (all optional; the defaults are the emulator's camera and the calibrated th
 
     transport: raw | compressed        the type of the `image` topic (sensor_msgs/Image or CompressedImage)
     max_frame_age_s: 0.5               frames older than this (ROS time - image stamp) are dropped, not processed
-    max_pose_age_s: 0.1                a pose further than this from the image stamp does not locate markers
+    tf_wait_s: 0.2                     wall seconds a frame waits for tf2 to have the camera's pose at its stamp
+    camera_frame: ""                   the camera's tf frame; "" takes each image's frame_id
+    map_frame: map                     the frame of the marker positions (the mission map)
     annotated_rate_hz: 5.0             most annotated images per second (only while someone subscribes)
     jpeg_quality: 80                   of the annotated image
     use_camera_info: true              take the camera model from the `camera_info` topic once it arrives
     width_px: 256, height_px: 192, hfov_rad: 1.166746   the camera model until (or without) camera_info
-    camera_offset_body_m: [0, 0, 0]    camera position in the body frame (FLU)
-    camera_yaw_body_rad: 0.0           camera rotation about the body's vertical axis (0: image top = forward)
     ground_z_m: 0.0, cell_size_m: 0.25, start_cell: [8, 8]   the ground plane and the map grid of the fixes
+(The camera's place on the UAV is no setting here: it is the static base_link -> camera_optical transform of the
+hardware manifest, which tf2 gives together with the UAV's pose.)
     surface: {roi_fraction, dangerous_min_fraction, safe_min_fraction, analysis_width_px,
               red: {hue: [low, high], saturation: [min, max], value: [min, max]}, green: {...}}
     markers: {dictionary, target_id, marker_length_m, size_tolerance, subpixel, min_perimeter_rate,
@@ -36,15 +38,15 @@ class VisionConfigError(ValueError):
 class NodeSettings:
     transport: str = "raw"
     max_frame_age_s: float = 0.5
-    max_pose_age_s: float = 0.1
+    tf_wait_s: float = 0.2
+    camera_frame: str = ""
+    map_frame: str = "map"
     annotated_rate_hz: float = 5.0
     jpeg_quality: int = 80
     use_camera_info: bool = True
     width_px: int = 256
     height_px: int = 192
     hfov_rad: float = 1.166746
-    camera_offset_body_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
-    camera_yaw_body_rad: float = 0.0
 
     def camera(self) -> PinholeCamera:
         return PinholeCamera.from_horizontal_fov(self.width_px, self.height_px, self.hfov_rad)
@@ -89,17 +91,16 @@ def load_settings(params: Mapping, source: str = "parameters") -> Tuple[NodeSett
         elif key == "use_camera_info":
             if not isinstance(value, bool):
                 raise VisionConfigError("%s: expected true or false, got %r" % (where, value))
-        elif key == "camera_offset_body_m":
-            if not isinstance(value, (list, tuple)) or len(value) != 3:
-                raise VisionConfigError("%s: expected [x, y, z] in metres, got %r" % (where, value))
-            value = tuple(_number(v, where) for v in value)
+        elif key in ("camera_frame", "map_frame"):
+            if not isinstance(value, str) or (key == "map_frame" and not value):
+                raise VisionConfigError("%s: expected a frame name, got %r" % (where, value))
         elif key in ("width_px", "height_px", "jpeg_quality"):
             value = _number(value, where, int)
         else:
             value = _number(value, where)
         node[key] = value
     settings = NodeSettings(**node)
-    checks = [("max_frame_age_s", settings.max_frame_age_s > 0.0), ("max_pose_age_s", settings.max_pose_age_s > 0.0),
+    checks = [("max_frame_age_s", settings.max_frame_age_s > 0.0), ("tf_wait_s", settings.tf_wait_s >= 0.0),
               ("annotated_rate_hz", settings.annotated_rate_hz >= 0.0),
               ("jpeg_quality", 1 <= settings.jpeg_quality <= 100),
               ("width_px", settings.width_px > 0), ("height_px", settings.height_px > 0),
