@@ -34,6 +34,8 @@ PYTHON_KEYS = {
     "hypothesis": "python3-hypothesis",
     "matplotlib": "python3-matplotlib",
     "mavsdk": "python3-mavsdk-pip",
+    "nbclient": "python3-nbclient",
+    "nbformat": "python3-nbformat",
     "numba": "python3-numba",
     "numpy": "python3-numpy",
     "optuna": "python3-optuna",

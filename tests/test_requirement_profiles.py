@@ -18,7 +18,7 @@ from packaging.utils import canonicalize_name
 REQUIREMENTS = pathlib.Path(__file__).resolve().parents[1] / "requirements"
 PROFILES = ("runtime", "experiments", "development")
 PIN = re.compile(r"^([A-Za-z0-9][A-Za-z0-9._-]*)==([A-Za-z0-9.+!-]+)$")
-NOT_ON_A_COMPANION = {"pandas", "matplotlib", "optuna", "distributed", "dask", "tqdm", "pytest", "pytest-xdist",
+NOT_ON_A_COMPANION = {"pandas", "matplotlib", "optuna", "distributed", "dask", "tqdm", "pytest", "pytest-xdist", "nbclient",
                       "hypothesis", "pomdp-py", "scipy", "catkin-lint", "mavsdk", "mavproxy"}
 
 

@@ -13,6 +13,7 @@
   <!-- cv2 >= 4.7 (ArUco markers drawn by the camera): opencv-python-headless of requirements/runtime.txt -->
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rviz</exec_depend>

@@ -7,5 +7,6 @@ catkin_package()
 
 # The uav4pe-* commands: devel/bin for the source tree, <prefix>/bin in an install space (both on PATH via setup.bash).
 catkin_install_python(PROGRAMS scripts/uav4pe-sim scripts/uav4pe-experiments DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-# The 2022 reference data (result CSVs, original configurations and maps): package data, see paths.py.
-install(DIRECTORY data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The 2022 reference data (result CSVs, original configurations and maps, run lengths) and the analysis notebook:
+# package data, see paths.py and notebook.py.
+install(DIRECTORY data notebooks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -10,9 +10,12 @@
   <!-- campaigns on a Dask cluster, figures, the configuration search, progress bars: requirements/experiments.txt -->
   <exec_depend>python3-distributed</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-nbclient</exec_depend>
+  <exec_depend>python3-nbformat</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-optuna</exec_depend>
   <exec_depend>python3-pandas</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- the ros-sim and emulation campaign modes: a private master and roslaunch -->

@@ -18,5 +18,6 @@
   <exec_depend>uav4pe_msgs</exec_depend>
   <exec_depend>uav4pe_environments</exec_depend>
   <!-- pomdp-py, the benchmark's and the cross-check tests' reference, is optional (requirements/development.txt) -->
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

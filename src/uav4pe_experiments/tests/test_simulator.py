@@ -56,7 +56,7 @@ def test_planner_conf0_and_observations_follow_the_flight_state(tmp_path):
 def test_result_and_event_files(tmp_path):
     result = run_mission("conf7.1", "map-16AD", 1, out_dir=tmp_path, max_run_time_s=120)
     names = sorted(os.listdir(tmp_path))
-    assert names == ["conf7.1_map-16AD_seed1.events.jsonl", "conf7.1_map-16AD_seed1.result.json"]
+    assert names == ["conf7.1_map-16AD_seed1_120s.events.jsonl", "conf7.1_map-16AD_seed1_120s.result.json"]
     record = json.loads((tmp_path / names[1]).read_text())
     assert record["schema_version"] == SCHEMA_VERSION and record["conf"] == "conf7.1"
     assert record["actionsTotal"] == len(record["actionSequence"]) == 12
@@ -113,7 +113,7 @@ def test_cli_runs_the_main_job_and_rejects_bad_input(tmp_path, capsys):
                          "--max-run-time", "60"]) == 0
     out = capsys.readouterr().out
     assert "conf0 on map-16B, seed 2" in out and "max_run_time" in out
-    assert (tmp_path / "conf0_map-16B_seed2.result.json").is_file()
+    assert (tmp_path / "conf0_map-16B_seed2_60s.result.json").is_file()
     assert sim_cli.main(["--map", "nowhere", "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown map 'nowhere'" in err[0]
@@ -138,3 +138,18 @@ def test_planner_step_limit_and_default_run_time(monkeypatch):
     result = simulator.run_mission("tiny", "map-16A", 0)
     assert result.maxRunTime_s == 60.0 and result.missionTime_s == 60.0
     assert result.actionSequence == [1, 1, 1]
+
+
+def test_command_timing_puts_the_first_command_late_and_the_rest_on_the_planners_grid():
+    import dataclasses
+
+    from uav4pe_navigation.config import CommandTiming, load_navigation_config
+    as_run = load_navigation_config("navigation_as_run")
+    result = run_mission("conf0", "map-16A", 0, policy=ConstantPolicy(1), max_run_time_s=60, navigation=as_run)
+    times = [e["t"] for e in result.events if e["event"] == "command"]
+    start, delay = as_run.command_timing.start_s, as_run.command_timing.first_delay_s
+    assert times == pytest.approx([start + delay] + [start + 10.0 * k for k in range(1, len(times))])
+    assert times[-1] < 60 <= times[-1] + 10
+    with pytest.raises(SimulationError, match="first_delay_s .* must be shorter than the decision period"):
+        run_mission("conf0", "map-16A", 0, policy=ConstantPolicy(1), max_run_time_s=60,
+                    navigation=dataclasses.replace(as_run, command_timing=CommandTiming(0.0, 10.0)))

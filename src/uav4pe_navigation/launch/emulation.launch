@@ -31,7 +31,7 @@
   <arg name="geofence_side_m" default="4.0" doc="side of the square flying area around the map (0: no geofence)"/>
   <arg name="geofence_max_height_m" default="2.5"/>
   <arg name="rviz" default="false" doc="open rviz with the mission view"/>
-  <arg name="record" default="false" doc="record a rosbag of the mission's topics into out"/>
+  <arg name="record" default="false" doc="record a rosbag of the mission (uav4pe topics, tf) into out; replay it with ./uav4pe replay BAG"/>
   <arg name="out" default="" doc="folder of the run log, result and bag; empty = $ROS_HOME/runs"/>
   <arg name="run_name" default="" doc="file name stem of the run's files; empty = CONF_MAP_seedSEED"/>
   <arg name="planner" default="true" doc="start the mission planner (false: actions come from elsewhere)"/>
@@ -82,6 +82,7 @@
       <arg name="run_type" value="emulation"/>
       <arg name="rviz" value="$(arg rviz)"/>
       <arg name="record" value="$(arg record)"/>
+      <arg name="record_extra" value="$(eval '/' + arg('prefix') + 'mavlink/(.*)')"/>
     </include>
 
     <!-- the emulated downward camera over the map, from the bridge's vehicle status, and the vision node -->

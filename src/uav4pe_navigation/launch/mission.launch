@@ -28,11 +28,12 @@
   <arg name="run_name" default="" doc="file name stem of the run's files; empty = CONF_MAP_seedSEED"/>
   <arg name="run_type" default="simulation" doc="the result's type: simulation, emulation or real"/>
   <arg name="rviz" default="false" doc="open rviz with the mission view"/>
-  <arg name="record" default="false" doc="record a rosbag of the mission's topics (and tf) into out"/>
-  <arg name="record_extra" default="" doc="more topics (a regular expression) for the bag"/>
+  <arg name="record" default="false" doc="record a rosbag of the mission (uav4pe topics, tf, diagnostics) into out; replay it with ./uav4pe replay BAG"/>
+  <arg name="record_extra" default="" doc="more topics (a regular expression of absolute names) for the bag"/>
 
   <arg name="prefix" value="$(eval (arg('uav').strip('/') + '/') if arg('uav').strip('/') else '')"/>
-  <arg name="bag_topics" value="$(eval '/' + arg('prefix') + '(uav4pe_(.*)|' + arg('vehicle') + '/(.*)|camera/camera_info)|/tf|/tf_static|/diagnostics' + (('|' + arg('record_extra')) if arg('record_extra') else ''))"/>
+  <arg name="bag_topics" value="$(eval '/' + arg('prefix') + '(uav4pe_(.*)|camera/camera_info)|/tf|/tf_static|/diagnostics' + (('|' + arg('record_extra')) if arg('record_extra') else ''))"/>
+  <arg name="bag_excluded" value="$(eval '/' + arg('prefix') + '(uav4pe_vision/image(.*)|uav4pe_navigation/(markers|path))')"/>
   <arg name="navigation_file" value="$(eval arg('navigation') if arg('navigation').endswith(('.yaml', '.yml')) else find('uav4pe_navigation') + '/config/' + arg('navigation') + '.yaml')"/>
 
   <param name="planning_period_s" value="$(arg planning_period)"/>
@@ -47,6 +48,8 @@
         required="$(arg end_with_mission)">
     <rosparam command="load" file="$(arg navigation_file)" ns="settings"/>
     <param name="navigation" value="$(arg navigation)"/>
+    <param name="end_launch" value="$(arg end_with_mission)"/>
+    <param if="$(arg record)" name="wait_for_recorder" value="uav4pe_bag"/>
     <param name="map" value="$(arg map)"/>
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -73,8 +76,14 @@
     <remap from="~state" to="uav4pe_navigation/state"/>
   </node>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find uav4pe_environments)/rviz/uav4pe.rviz"/>
+  <!-- rviz on the shipped view fitted to this map (grid at its start cell, zoom to its size, legend, camera) -->
+  <node if="$(arg rviz)" pkg="uav4pe_environments" type="rviz_view" name="rviz" args="--map $(arg map)"/>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="uav4pe_bag"
-        args="-o $(arg out)/uav4pe -e '$(arg bag_topics)'"/>
+  <!-- the bag goes into out, or $ROS_HOME/runs when out is empty (the folder is made): the mission's uav4pe topics,
+       tf and diagnostics, and what the mode adds (record_extra: the bridge's topics, the motion capture). Not
+       recorded: the rviz view (markers, path; ./uav4pe replay BAG draws it again from the map and state), the
+       annotated camera images and the emulator's own topics (its 50 Hz pose and odometry); recording those slowed
+       the lock-step mission threefold, without them by 6 to 19 % (vision off) and 14 to 17 % (vision on). -->
+  <node if="$(arg record)" pkg="uav4pe_navigation" type="record_mission" name="uav4pe_bag"
+        args="--out '$(arg out)' -e '$(arg bag_topics)' -x '$(arg bag_excluded)'"/>
 </launch>

@@ -39,7 +39,7 @@
   <arg name="planner" default="true" doc="start the mission planner (false: actions come from elsewhere)"/>
   <arg name="end_with_mission" default="true"/>
   <arg name="rviz" default="false" doc="open rviz with the mission view"/>
-  <arg name="record" default="false"/>
+  <arg name="record" default="false" doc="record a rosbag of the mission (uav4pe topics, tf, the motion capture) into out"/>
   <arg name="out" default="" doc="folder of the run log, result and bag; empty = $ROS_HOME/runs"/>
   <arg name="run_name" default=""/>
 
@@ -87,7 +87,7 @@
       <arg name="first_planner_wait" value="0.0"/>
       <arg name="rviz" value="$(arg rviz)"/>
       <arg name="record" value="$(arg record)"/>
-      <arg name="record_extra" value="$(arg mocap_topic)"/>
+      <arg name="record_extra" value="$(eval '/' + arg('prefix') + 'mavlink/(.*)|' + arg('mocap_topic'))"/>
     </include>
 
     <include if="$(arg vision)" file="$(find uav4pe_vision)/launch/vision.launch">

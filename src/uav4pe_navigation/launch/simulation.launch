@@ -14,7 +14,7 @@
   <arg name="navigation" default="navigation" doc="navigation settings preset (navigation, navigation_as_run) or YAML file"/>
   <arg name="planning_period" default="10.0" doc="seconds of sim time between planner decisions"/>
   <arg name="rviz" default="false" doc="open rviz with the mission view"/>
-  <arg name="record" default="false" doc="record a rosbag of the mission's topics into out"/>
+  <arg name="record" default="false" doc="record a rosbag of the mission (uav4pe topics, tf) into out; replay it with ./uav4pe replay BAG"/>
   <arg name="out" default="" doc="folder of the run log, result and bag; empty = $ROS_HOME/runs"/>
   <arg name="run_name" default="" doc="file name stem of the run's files; empty = CONF_MAP_seedSEED"/>
   <arg name="battery_model" default="draining" doc="emulator battery: draining (600 s endurance) or constant"/>

@@ -139,7 +139,7 @@ def test_end_conditions():
 
     executor = FakeExecutor()
     finished = []
-    rec = SimpleNamespace(sample=lambda position, battery: None, finish=lambda *args: finished.append(args))
+    rec = SimpleNamespace(sample=lambda position, battery, now_s=None: None, finish=lambda *args: finished.append(args))
     loop = MissionLoop(executor, rec, 60.0)
     loop.apply_decision = lambda now_s, decision: None
     assert loop.tick(0.0, STILL, Answering()) is None

@@ -9,7 +9,7 @@ from uav4pe_msgs.msg import Action, MarkerDetection, MarkerDetectionArray
 from visualization_msgs.msg import Marker
 
 import rospy
-from uav4pe_environments import frames
+from uav4pe_environments import frames, rviz_view
 from uav4pe_environments.geometry import cell_to_world
 from uav4pe_environments.maps import load_map
 from uav4pe_environments.vocabulary import Cell
@@ -37,15 +37,18 @@ def test_every_cell_of_the_occupancy_grid_sits_where_the_map_puts_it():
             assert msg.data[i + j * info.width] == expected[int(grid.cells[row, col])], (row, col)
 
 
-def test_the_battery_gauge_follows_the_battery_state_and_is_removed_without_one():
-    grid = load_map("map-16A")
-    full, low = (conv.battery_gauge(grid, BatteryState(percentage=p, voltage=v), rospy.Time(0))
+def test_the_battery_under_the_legend_follows_the_battery_state_and_is_removed_without_one():
+    view = rviz_view.layout(load_map("map-16A"))
+    full, low = (conv.battery_markers(view, BatteryState(percentage=p, voltage=v), rospy.Time(0))
                  for p, v in ((1.0, 12.6), (0.2, 10.4)))
-    assert full[0].scale.x == pytest.approx(4.0) and low[0].scale.x == pytest.approx(0.8)
-    assert (low[0].color.r, low[0].color.g) == pytest.approx((0.9, 0.1)) and "20 % 10.4 V" in low[1].text
-    assert [m.action for m in conv.battery_gauge(grid, None, rospy.Time(0))] == [Marker.DELETE] * 2
+    assert low[0].scale.y == pytest.approx(0.2 * full[0].scale.y) and full[0].scale.y > 1.0   # the bar's length
+    assert (low[0].color.r, low[0].color.g) == pytest.approx((0.9, 0.1)) and low[1].text == "battery 20 % 10.4 V"
+    # below the legend's last entry, in its column
+    (last_x, last_y), _ = rviz_view.legend_entry_xy(view, len(conv.LEGEND) - 1, conv.LEGEND[-1][1])
+    assert low[1].pose.position.x < last_x and low[0].pose.position.x < last_x
+    assert [m.action for m in conv.battery_markers(view, None, rospy.Time(0))] == [Marker.DELETE] * 2
     nan = BatteryState(percentage=math.nan)
-    assert [m.action for m in conv.battery_gauge(grid, nan, rospy.Time(0))] == [Marker.DELETE] * 2
+    assert [m.action for m in conv.battery_markers(view, nan, rospy.Time(0))] == [Marker.DELETE] * 2
 
 
 def test_decisions_and_vision_results_are_put_on_the_mission_clock():

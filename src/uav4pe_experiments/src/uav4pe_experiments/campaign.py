@@ -4,10 +4,18 @@ Layout (as the original's ``run_experiment.py``)::
 
     <out>/<type>/<conf>/Exp-<yy-mm-ddTHH-MM-SS>/
         <conf>.yaml                          copy of the configuration the runs used
+        navigation-settings.yaml             copy of the navigation settings preset (``--navigation``)
         times.txt                            start, end, duration and maxRunTime (written when complete)
         <map>/<map>_logRun_N<k>_.jsonl       each run's event log
         <map>/<map>_logRun_N<k>_result.json  each run's result (with the results-CSV row under "csv_row")
     <out>/campaign-<yy-mm-ddTHH-MM-SS>.json  the manifest: what the campaign is, used by --resume
+    <out>/inputs-<yy-mm-ddTHH-MM-SS>/        copies of the user's own map files
+
+What a campaign runs with is chosen once and recorded in the manifest and in every result row (``csv_row``):
+configurations (shipped names or files), maps (shipped names or ``.map`` files: the file's text travels to the
+workers, so they need no shared file system), the navigation settings (a preset such as ``navigation`` or
+``navigation_as_run``, or a YAML file) and whether the camera and the vision detector find the target
+(``vision``; without it reaching the target cell finds it).
 
 Guarantees:
 
@@ -21,7 +29,8 @@ Guarantees:
   after its worker died) writes identical bytes to the same file.
 * **Flat memory**: runs are generated lazily and submitted through a bounded window; only counters are kept.
 
-Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``ros-sim`` (the ROS
+Modes are a dispatch table (``MODES``): ``sim`` (the headless mission simulator, here), ``sim-vision`` (the same with
+the emulated camera and the vision detector in the loop), ``ros-sim`` (the ROS
 nodes with the uavasr-style emulator, ``uav4pe_experiments.sim_runner``) and ``emulation`` (the ROS nodes with the
 PX4-behaving emulator over MAVLink, ``uav4pe_experiments.emulation_runner``).
 """
@@ -48,6 +57,7 @@ from uav4pe_experiments.extract import ACTION_PREFIXES, RESULT_SUFFIX
 from uav4pe_experiments.files import write_bytes
 
 MANIFEST_FORMAT = 'uav4pe-experiments/campaign/1'
+DEFAULT_NAVIGATION = 'navigation'
 RESULT_FORMAT = 'uav4pe-experiments/run-result/1'
 LOG_SUFFIX = '_.jsonl'
 
@@ -73,6 +83,7 @@ class ModeSpec:
     experiment_type: str  # the data/<type>/ folder and the CSV's type column
     runner: Union[Callable[..., Tuple[Dict[str, Any], Path]], str, None]
     unavailable: str = ''  # why the mode cannot run yet (shown as the error)
+    vision: bool = False   # the mode always runs the camera and the vision detector (recorded as the runs' vision)
 
     def resolve(self) -> Callable[..., Tuple[Dict[str, Any], Path]]:
         if not isinstance(self.runner, str):
@@ -84,21 +95,31 @@ class ModeSpec:
             raise CampaignError(f'mode {self.name}: cannot load its runner {self.runner}: {exc}')
 
 
-def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
+def _run_sim(spec: 'RunSpec', config, grid_map, workdir: Path, vision: bool = False) -> Tuple[Dict[str, Any], Path]:
     """Headless lock-step mission simulation (uav4pe_experiments.simulator) with the configuration's policy."""
     from uav4pe_mission_planner.policy import make_policy
 
     from uav4pe_experiments import simulator
     result = simulator.run_mission(conf=spec.conf, map_name=grid_map, seed=spec.seed, out_dir=workdir,
                                    max_run_time_s=spec.max_run_time_s, policy=make_policy(config, spec.seed),
-                                   run_name='run')
-    return result.to_record(), workdir / str(result.eventLog)
+                                   run_name='run', vision=vision or spec.vision, navigation=spec.navigation_config())
+    record = result.to_record()
+    # the preset's name, not "custom" (it travelled as text); execute_run does the same for the ROS modes
+    record['navigationSettings'] = dataclasses.replace(spec, vision=vision or spec.vision).navigation_label
+    return record, workdir / str(result.eventLog)
+
+
+def _run_sim_vision(spec: 'RunSpec', config, grid_map, workdir: Path) -> Tuple[Dict[str, Any], Path]:
+    """The headless simulation with the emulated camera and the vision detector in the loop (the camera finds
+    the target; ``uav4pe-sim --vision``)."""
+    return _run_sim(spec, config, grid_map, workdir, vision=True)
 
 
 MODES: Dict[str, ModeSpec] = {
     'sim': ModeSpec('sim', 'simulation', 'uav4pe_experiments.campaign:_run_sim'),
     'ros-sim': ModeSpec('ros-sim', 'simulation', 'uav4pe_experiments.sim_runner:run_ros_simulation'),
     'emulation': ModeSpec('emulation', 'emulation', 'uav4pe_experiments.emulation_runner:run_emulation'),
+    'sim-vision': ModeSpec('sim-vision', 'simulation', 'uav4pe_experiments.campaign:_run_sim_vision', vision=True),
 }
 
 
@@ -140,6 +161,21 @@ class RunSpec:
     seed: int
     max_run_time_s: float
     exp_dir: str  # relative to the campaign output root: <type>/<conf>/Exp-<stamp>
+    navigation: str = DEFAULT_NAVIGATION  # the navigation settings preset's name (or file) as given
+    navigation_text: str = ''             # its YAML (the copy in the Exp folder); '' = the shipped default
+    vision: bool = False                  # camera and vision detector find the target
+    map_text: str = ''                    # the map file's text for a user's own map ('' for a shipped map)
+    map_file: str = ''                    # where that map file came from (for the records)
+
+    @property
+    def navigation_label(self) -> str:
+        """The navigation settings as the results name them (the preset's name, not "custom" or the temporary
+        file it travelled as; ``+vision`` with vision)."""
+        return self.navigation + ('+vision' if self.vision else '')
+
+    def navigation_config(self):
+        """The navigation settings the run uses (parsed from the text that travelled with the spec)."""
+        return _navigation_from_text(self.navigation_text, self.navigation)
 
     @property
     def key(self) -> str:
@@ -157,7 +193,8 @@ class RunSpec:
 
     def describe(self) -> Dict[str, Any]:
         fields = dataclasses.asdict(self)
-        del fields['config_text']
+        for name in ('config_text', 'navigation_text', 'map_text'):
+            del fields[name]
         return fields
 
 
@@ -171,6 +208,15 @@ class RunPayload:
     success: bool
 
 
+@functools.lru_cache(maxsize=16)
+def _navigation_from_text(text: str, name: str):
+    from uav4pe_navigation.config import load_navigation_config, parse_navigation_config
+    if not text:
+        return load_navigation_config(name)
+    import yaml
+    return parse_navigation_config(yaml.safe_load(text), name)
+
+
 @functools.lru_cache(maxsize=64)
 def _load_config_text(text: str, suffix: str, name: str):
     from uav4pe_mission_planner.config import load_config
@@ -181,9 +227,10 @@ def _load_config_text(text: str, suffix: str, name: str):
 
 
 @functools.lru_cache(maxsize=16)
-def _load_map(name: str):
-    from uav4pe_environments.maps import load_map
-    return load_map(name)
+def _load_map(name: str, text: str = '', source: str = ''):
+    """A shipped map by name, or a user's map from its file text (as the worker received it)."""
+    from uav4pe_environments.maps import load_map, parse_map
+    return parse_map(text, source=source or name) if text else load_map(name)
 
 
 def csv_row(spec: RunSpec, exp_folder: str, mission: Dict[str, Any]) -> Dict[str, Any]:
@@ -196,6 +243,11 @@ def csv_row(spec: RunSpec, exp_folder: str, mission: Dict[str, Any]) -> Dict[str
         'actionsTotal': len(sequence),
         'actionsCount': [sequence.count(code) for code in range(len(ACTION_PREFIXES))],
         'actionSequence': sequence,
+        # the extract.EXTRA_COLUMNS: what else the comparisons group and test by
+        'maxRunTime': float(spec.max_run_time_s), 'mode': spec.mode, 'navigation': spec.navigation,
+        'vision': bool(spec.vision), 'mapFile': spec.map_file,
+        'flightTime': mission.get('flightTime_s'), 'emergencyLandings': mission.get('emergencyLandings'),
+        'unsafeEvents': mission.get('unsafeEvents'),
     }
 
 
@@ -203,11 +255,13 @@ def execute_run(spec: RunSpec) -> RunPayload:
     """Run one mission in a private temporary folder and return its result and log (runs on a worker)."""
     mode = mode_spec(spec.mode)
     config = _load_config_text(spec.config_text, spec.config_suffix, spec.conf)
-    grid_map = _load_map(spec.map_name)
+    grid_map = _load_map(spec.map_name, spec.map_text, spec.map_file)
     with tempfile.TemporaryDirectory(prefix='uav4pe-run-') as folder:
         mission, log_path = mode.resolve()(spec, config, grid_map, Path(folder))
         log_bytes = Path(log_path).read_bytes() if Path(log_path).is_file() else b''
-    mission = dict(mission, eventLog=spec.log_path(Path('.')).name)  # the name it gets in the data folder
+    # the name the log gets in the data folder, and the settings by their campaign name (not a temporary file's)
+    mission = dict(mission, eventLog=spec.log_path(Path('.')).name,
+                   navigationSettings=dataclasses.replace(spec, vision=spec.vision or mode.vision).navigation_label)
     row = csv_row(spec, Path(spec.exp_dir).name, mission)
     document = {'format': RESULT_FORMAT, 'run': spec.describe(), 'csv_row': row, 'mission': mission}
     return RunPayload(spec.key, json.dumps(document, indent=1, sort_keys=True) + '\n', zlib.compress(log_bytes, 6),
@@ -259,6 +313,7 @@ class ConfEntry:
     exp_dir: str         # relative: <type>/<conf>/Exp-<stamp>
     max_run_time_s: float
     seed_name: str = ''  # name the run seeds derive from (default: the configuration name)
+    navigation_copy: str = ''  # relative path of the navigation settings copy ('' = the shipped default preset)
 
 
 @dataclass
@@ -272,7 +327,11 @@ class Manifest:
     runs: int
     maps: List[str]
     confs: List[ConfEntry]
+    navigation: str = DEFAULT_NAVIGATION  # the navigation settings preset (name or file) every run uses
     path: Path = dataclasses.field(default=Path(), compare=False)
+    vision: bool = False
+    map_files: Dict[str, str] = dataclasses.field(default_factory=dict)  # map name -> relative path of its copy
+    map_sources: Dict[str, str] = dataclasses.field(default_factory=dict)  # map name -> the file it came from
 
     @property
     def root(self) -> Path:
@@ -290,18 +349,33 @@ class Manifest:
 
     def specs(self) -> Iterator[RunSpec]:
         """Every run, in the original's loop order (run outer, map inner), one configuration after another."""
+        map_texts = {}
+        for name, copy in self.map_files.items():
+            map_path = self.root / copy
+            try:
+                map_texts[name] = map_path.read_text(encoding='utf-8')
+            except OSError as exc:
+                raise CampaignError(f'{map_path}: map file copy unreadable: {exc.strerror}')
         for conf in self.confs:
             copy_path = self.root / conf.copy
             try:
                 text = copy_path.read_text(encoding='utf-8')
             except OSError as exc:
                 raise CampaignError(f'{copy_path}: configuration copy unreadable: {exc.strerror}')
+            navigation_text = ''
+            if conf.navigation_copy:
+                nav_path = self.root / conf.navigation_copy
+                try:
+                    navigation_text = nav_path.read_text(encoding='utf-8')
+                except OSError as exc:
+                    raise CampaignError(f'{nav_path}: navigation settings copy unreadable: {exc.strerror}')
             for run_index in range(self.runs):
                 for map_name in self.maps:
                     yield RunSpec(self.mode, self.experiment_type, conf.name, text, copy_path.suffix, map_name,
                                   run_index,
                                   derive_seed(self.base_seed, conf.seed_name or conf.name, map_name, run_index),
-                                  conf.max_run_time_s, conf.exp_dir)
+                                  conf.max_run_time_s, conf.exp_dir, self.navigation, navigation_text,
+                                  self.vision, map_texts.get(map_name, ''), self.map_sources.get(map_name, ''))
 
 
 def load_manifest(path: Path) -> Manifest:
@@ -322,26 +396,39 @@ def load_manifest(path: Path) -> Manifest:
     try:
         confs = [ConfEntry(**entry) for entry in data['confs']]
         return Manifest(data['created'], data['mode'], data['experiment_type'], int(data['base_seed']),
-                        int(data['runs']), list(data['maps']), confs, path)
+                        int(data['runs']), list(data['maps']), confs, str(data.get('navigation', DEFAULT_NAVIGATION)),
+                        path, bool(data.get('vision', False)), dict(data.get('map_files', {})),
+                        dict(data.get('map_sources', {})))
     except (KeyError, TypeError) as exc:
         raise CampaignError(f'{path}: campaign manifest lacks or mistypes key {exc}')
 
 
+def is_file_argument(text: str, suffixes: Sequence[str]) -> bool:
+    """Whether a command-line value names a file (a path, or a name with one of ``suffixes``) or a shipped name."""
+    return os.sep in text or text.lower().endswith(tuple(suffixes))
+
+
 def resolve_maps(names: Sequence[str]) -> List[str]:
+    """The map names of ``--maps`` (shipped names, ``.map`` files, or all); see ``resolve_map_files``."""
+    return [name for name, _path in resolve_map_files(names)]
+
+
+def resolve_map_files(names: Sequence[str]) -> List[Tuple[str, Optional[Path]]]:
+    """(map name, its file or None for a shipped map) of every ``--maps`` value, each loaded and checked."""
     from uav4pe_environments.maps import MapError, PUBLISHED_MAPS, load_map
     if not names or list(names) == ['all']:
-        return list(PUBLISHED_MAPS)
+        return [(name, None) for name in PUBLISHED_MAPS]
     resolved = []
     for name in names:
         try:
-            load_map(name)
+            grid = load_map(name)
         except MapError as exc:
             raise CampaignError(f'--maps: {exc}')
-        if os.sep in name or name.endswith('.map'):
-            raise CampaignError(f'--maps {name}: give a shipped map name (workers load maps by name)')
-        resolved.append(name)
-    if len(set(resolved)) != len(resolved):
-        raise CampaignError('--maps: a map is listed twice')
+        resolved.append((grid.name, Path(name) if is_file_argument(name, ('.map',)) else None))
+    seen = [name for name, _path in resolved]
+    if len(set(seen)) != len(seen):
+        raise CampaignError(f'--maps: two maps have the same name ({", ".join(seen)}); map files are told apart by '
+                            f'the name: line inside them')
     return resolved
 
 
@@ -368,19 +455,37 @@ def shipped_conf_names() -> List[str]:
     return [p.stem for p in shipped_config_paths()]
 
 
+def resolve_navigation(name_or_path: str) -> Path:
+    """The YAML file of a navigation settings preset name (shipped) or file, checked by loading it."""
+    from uav4pe_navigation.config import ConfigError, config_dir, load_navigation_config
+    try:
+        load_navigation_config(name_or_path)
+    except ConfigError as exc:
+        raise CampaignError(f'--navigation: {exc}')
+    path = Path(name_or_path)
+    return path if path.is_file() and path.suffix in ('.yaml', '.yml') else config_dir() / f'{name_or_path}.yaml'
+
+
 def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: int, mode: str, base_seed: int,
-                  max_run_time_s: Optional[float], now: datetime.datetime, seed_name: str = '') -> Manifest:
+                  max_run_time_s: Optional[float], now: datetime.datetime, seed_name: str = '',
+                  navigation: str = DEFAULT_NAVIGATION, vision: bool = False) -> Manifest:
     """Validate everything, create the Exp folders with the configuration copies, write the manifest.
 
     ``seed_name`` replaces the configuration name in the seed derivation (a search gives every trial the same
-    seeds so that trials differ only by their parameters).
+    seeds so that trials differ only by their parameters). ``navigation`` is the navigation settings preset (a
+    shipped name such as ``navigation_as_run``, or a YAML file): recorded in the manifest, copied into every Exp
+    folder and sent with every run. ``vision``: the camera and the vision detector find the target. Map files
+    among ``maps`` are copied into ``<out>/inputs-<stamp>/`` and their text is sent with every run.
     """
     mode_info = mode_spec(mode)
+    navigation = str(navigation)
+    nav_source = resolve_navigation(navigation)
     if runs < 1:
         raise CampaignError(f'--runs must be at least 1, got {runs}')
     if max_run_time_s is not None and not max_run_time_s > 0:
         raise CampaignError(f'--max-run-time must be positive, got {max_run_time_s}')
-    map_names = resolve_maps(maps)
+    map_entries = resolve_map_files(maps)
+    map_names = [name for name, _path in map_entries]
     names = shipped_conf_names() if list(confs) == ['all'] else list(confs)
     if not names:
         raise CampaignError('--conf: give at least one configuration (a shipped name, a file, or all)')
@@ -393,7 +498,7 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
     while True:  # one Exp folder name per campaign; never reuse an existing one
         stamp = timestamp(stamp_time)
         manifest_path = out / f'campaign-{stamp}.json'
-        clash = manifest_path.exists() or any(
+        clash = manifest_path.exists() or (out / f'inputs-{stamp}').exists() or any(
             (out / mode_info.experiment_type / config.name / f'Exp-{stamp}').exists() for config, _ in loaded)
         if not clash:
             break
@@ -402,12 +507,21 @@ def plan_campaign(out: Path, confs: Sequence[str], maps: Sequence[str], runs: in
     for config, source in loaded:
         exp_dir = f'{mode_info.experiment_type}/{config.name}/Exp-{stamp}'
         copy = f'{exp_dir}/{config.name}{source.suffix}'
+        nav_copy = f'{exp_dir}/navigation-settings{nav_source.suffix}'
         (out / exp_dir).mkdir(parents=True, exist_ok=False)
         shutil.copyfile(source, out / copy)
+        shutil.copyfile(nav_source, out / nav_copy)
         run_time = max_run_time_s if max_run_time_s is not None else max(config.max_run_time_s)
-        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name))
+        entries.append(ConfEntry(config.name, str(source), copy, exp_dir, float(run_time), seed_name, nav_copy))
+    map_files, map_sources = {}, {}
+    for name, path in map_entries:
+        if path is not None:
+            map_files[name] = f'inputs-{stamp}/{name}.map'
+            map_sources[name] = str(path)
+            write_bytes(out / map_files[name], path.read_bytes())
     manifest = Manifest(stamp_time.isoformat(timespec='seconds'), mode, mode_info.experiment_type, int(base_seed),
-                        int(runs), map_names, entries, manifest_path)
+                        int(runs), map_names, entries, navigation, manifest_path, bool(vision or mode_info.vision),
+                        map_files, map_sources)
     write_bytes(manifest_path, manifest.to_json().encode('utf-8'))
     return manifest
 

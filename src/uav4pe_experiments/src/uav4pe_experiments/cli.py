@@ -4,8 +4,11 @@ Subcommands (``uav4pe-experiments <cmd> --help`` for the options):
 
 * ``run``      configurations x maps x runs on a local process pool or a Dask cluster, resumable;
 * ``extract``  the paper's results CSV from our data folders, or with ``--legacy`` from the 2022 navigation logs;
-* ``analyze``  the paper's Tables 4, 5 and A3, success rates, Figures 15 to 19 and a Markdown report;
-* ``compare``  a new campaign side by side with the 2022 data;
+* ``replay``   the 2022 runs replayed command by command from their navigation logs, compared with the logs;
+* ``analyze``  the paper's Tables 4, 5 and A3, success rates, Figures 15 to 19, report.md and report.html;
+* ``report``   the same, and with ``--plots`` a picture of every run of a campaign (``runplot``);
+* ``compare``  a study of two or more campaigns or CSVs (or one against the 2022 data) with 95 % intervals and
+  tests, like with like (same run length);
 * ``search``   Optuna search over rewards and discount, writing the best configuration as YAML.
 
 Errors in the input are reported as one line naming the file (and line or key) with exit status 2.
@@ -23,6 +26,7 @@ from uav4pe_experiments import extract, paths
 from uav4pe_experiments.errors import InputError
 
 EXIT_BAD_INPUT = 2
+DEFAULT_STUDY_GROUPS = ('conf', 'map', 'type')
 
 
 class UsageError(Exception):
@@ -72,8 +76,9 @@ def progress_printer(quiet: bool, description: str):
 def cmd_run(args: argparse.Namespace) -> int:
     from uav4pe_experiments import campaign
     if args.resume is not None:
-        if args.conf:
-            raise UsageError('run: --resume continues a campaign as planned; do not give --conf with it')
+        if args.conf or args.navigation:
+            raise UsageError('run: --resume continues a campaign as planned; do not give --conf or --navigation '
+                             'with it')
         manifest = campaign.load_manifest(Path(args.resume) if args.resume else Path(args.out))
         campaign.mode_spec(manifest.mode)
         backend = make_backend(args.workers, args.scheduler)
@@ -84,13 +89,15 @@ def cmd_run(args: argparse.Namespace) -> int:
         backend = make_backend(args.workers, args.scheduler)  # before any folder is made: a bad address leaves none
         try:
             manifest = campaign.plan_campaign(Path(args.out), args.conf, args.maps, args.runs, args.mode,
-                                              args.seed, args.max_run_time, datetime.datetime.now())
+                                              args.seed, args.max_run_time, datetime.datetime.now(),
+                                              navigation=args.navigation or campaign.DEFAULT_NAVIGATION,
+                                              vision=args.vision)
         except BaseException:
             backend.close(cancel=True)
             raise
     print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
-          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}',
-          file=sys.stderr)
+          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}, '
+          f'navigation {manifest.navigation}, vision {"on" if manifest.vision else "off"}', file=sys.stderr)
     update, close = progress_printer(args.quiet, 'runs')
     try:
         progress = campaign.run_campaign(manifest, backend, update)
@@ -126,7 +133,7 @@ def cmd_extract(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path(f'planetExpGlobalResults-{_timestamp()}.csv')
     if out.is_dir():
         out = out / f'planetExpGlobalResults-{_timestamp()}.csv'
-    count = extract.write_csv(records, out)
+    count = extract.write_csv(records, out, extract.EXTRA_COLUMNS)
     print(f'{count} rows -> {out}')
     return 0
 
@@ -180,6 +187,56 @@ def _extract_legacy(args: argparse.Namespace) -> int:
     return 0
 
 
+# ------------------------------------------------------------------------------------------------ replay
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from uav4pe_experiments import navlog, replay
+    logs = args.logs or [str(paths.legacy_archive())]
+    out = Path(args.out) if args.out else Path(f'replay-{_timestamp()}')
+    navigation = args.navigation or 'navigation_as_run'
+    from uav4pe_navigation.config import ConfigError, load_navigation_config
+    try:
+        load_navigation_config(navigation)
+    except ConfigError as exc:
+        raise UsageError(f'--navigation: {exc}')
+
+    def sources():
+        return navlog.iter_log_sources(logs, args.select)
+
+    first = sources()
+    next_source = next(first, None)  # a missing path or unreadable archive fails here, before any output
+    if next_source is None:
+        raise UsageError(f'replay: no navigation logs in {", ".join(logs)}'
+                         + (f' matching {args.select!r}' if args.select else ''))
+
+    def first_pass():
+        yield next_source
+        yield from first
+
+    with tqdm(desc='reading logs', unit=' logs', file=sys.stderr, disable=args.quiet, leave=False) as reading, \
+            tqdm(desc='replaying', unit=' runs', file=sys.stderr, disable=args.quiet, leave=False) as replaying:
+        def on_run(comparison) -> None:
+            replaying.update()
+            if args.verbose:
+                d = comparison.divergence
+                tqdm.write(f'{comparison.source}: every command {comparison.every_command_within}, final '
+                           f'{comparison.logged_final} vs {comparison.replayed_final} cells'
+                           + ('' if d is None else f', first divergence at command {d.command} ({d.what})'),
+                           file=sys.stderr)
+        summary = replay.replay_logs(first_pass(), out, navigation, on_skip=lambda line: tqdm.write(
+            f'skipped: {line}', file=sys.stderr), on_run=on_run, on_read=lambda name: reading.update(),
+            sources_again=sources)
+    for key, counts in summary.groups(('type',)) + summary.groups(('type', 'conf')):
+        print(f'{"/".join(key)}: {counts["runs"]} runs, every command within one cell {counts["every_command_within"]}'
+              f' ({counts["every_command_within_pct"]:.0f} %), final within one cell {counts["final_within"]} '
+              f'({counts["final_within_pct"]:.0f} %)')
+    print(f'{len(summary.comparisons)} runs replayed, {len(summary.skipped)} logs skipped; per-run comparisons and '
+          f'the summary (summary.md, summary.json) in {out}')
+    return EXIT_BAD_INPUT if summary.skipped else 0
+
+
 # ------------------------------------------------------------------------------------------------ analyze
 
 def _load_tables(inputs: Sequence[str]):
@@ -204,26 +261,94 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         raise UsageError('analyze: give one or more results CSVs (no 2022 CSVs found beside the workspace)')
     data = _load_tables(inputs)
     out = Path(args.out) if args.out else Path(f'analysis-{_timestamp()}')
+    run_plots = _plot_runs(inputs, out / 'runs', args.quiet) if getattr(args, 'plots', False) else []
     path = report.analysis_report(data, inputs, out)
     stats = analyze.summary(data)
     print(f'{stats.rows} rows, {stats.analysed} analysed, {stats.successful_without_baseline} successful '
           f'without conf0 ({stats.successful_all} with), {stats.partially_successful} partially successful')
     print('Table 4:')
     print(analyze.table4(data).round(2).to_string())
-    print(f'report -> {path}')
+    if run_plots:
+        print(f'{len(run_plots)} run pictures -> {out / "runs"}')
+    print(f'report -> {path} and {path.with_suffix(".html")}')
     return 0
 
 
+def _plot_runs(inputs: Sequence[str], out: Path, quiet: bool) -> List[Path]:
+    """One picture per run of the campaign folders among ``inputs`` (``runplot``), under ``out`` as in the
+    campaign (``<type>/<conf>/Exp-.../<map>/<map>_logRun_N<k>_plot.png``)."""
+    from tqdm import tqdm
+
+    from uav4pe_experiments import runplot
+    results = []
+    for item in inputs:
+        folder = Path(item)
+        if folder.is_dir():
+            results += [(folder, path) for path in sorted(folder.rglob('*' + extract.RESULT_SUFFIX))]
+    if not results:
+        raise UsageError('--plots: no campaign data folder among the inputs (a CSV holds no event logs)')
+    written = []
+    for folder, path in tqdm(results, desc='run pictures', unit=' runs', file=sys.stderr, disable=quiet):
+        target = out / folder.resolve().name / runplot.default_plot_path(path.relative_to(folder))
+        written.append(runplot.plot_run(path, target, grid_map=_campaign_map(path)))
+    return written
+
+
+def _campaign_map(result_path: Path):
+    """The map file of a campaign run on a user's own map: the campaign's copy (``inputs-*/<map>.map`` in the
+    campaign root above the result), else the file it came from; None for a shipped map."""
+    import json
+    try:
+        run = json.loads(result_path.read_text(encoding='utf-8')).get('run', {})
+    except (OSError, ValueError):
+        return None  # runplot.read_run reports the file
+    if not run.get('map_file'):
+        return None
+    for folder in result_path.parents:
+        copies = sorted(folder.glob(f'inputs-*/{run["map_name"]}.map'))
+        if copies:
+            return copies[-1]
+    return run['map_file']
+
+
+def _side_label(item: str) -> str:
+    path = Path(item)
+    return path.stem if path.suffix.lower() in ('.csv', '.tsv') else (path.resolve().name or str(path))
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
-    from uav4pe_experiments import compare
-    baseline = args.baseline or [str(p) for p in paths.legacy_csvs()]
-    if not baseline:
-        raise UsageError('compare: no baseline CSVs (give --baseline, the 2022 CSVs were not found)')
-    new = _load_tables(args.inputs)
-    old = _load_tables(baseline)
+    from uav4pe_experiments import analyze, compare
+    if args.labels and len(args.labels) != len(args.inputs):
+        raise UsageError(f'compare: --labels gives {len(args.labels)} labels for {len(args.inputs)} inputs')
+    sides = []
+    baseline = args.baseline
+    if baseline is None and len(args.inputs) == 1:
+        baseline = [str(p) for p in paths.legacy_csvs()]
+        if not baseline:
+            raise UsageError('compare: give two or more inputs (the 2022 CSVs to compare one input with were not '
+                             'found)')
+    if baseline:
+        old = _load_tables(baseline)
+        if args.baseline_type != 'all':
+            old = old[old['type'] == args.baseline_type]
+        sides.append(compare.Side('2022' if args.baseline is None else 'baseline', analyze.analysed(old), baseline))
+    labels = args.labels or [_side_label(item) for item in args.inputs]
+    for item, label in zip(args.inputs, labels):
+        sides.append(compare.Side(label, _load_tables([item]), [item]))
+    if args.maps:
+        from uav4pe_experiments import campaign
+        names = campaign.resolve_maps(args.maps)
+        sides = [compare.Side(s.label, s.data[s.data['map'].isin(names)], s.sources) for s in sides]
     out = Path(args.out) if args.out else Path(f'comparison-{_timestamp()}')
-    path = compare.comparison_report(new, old, args.inputs, baseline, out, baseline_type=args.baseline_type)
-    print(f'report -> {path}')
+    path = compare.comparison_report(sides, out, by=args.by)
+    print(f'report -> {path} and {path.with_suffix(".html")}')
+    return 0
+
+
+def cmd_notebook(args: argparse.Namespace) -> int:
+    from uav4pe_experiments import notebook
+    notebook.run_notebook(args.inputs, args.out)
+    print(f'{notebook.notebook_path()} executed -> {args.out}')
     return 0
 
 
@@ -236,12 +361,19 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('run', help='run configurations x maps x runs (local pool or Dask), resumable')
     p.add_argument('--conf', nargs='+', metavar='NAME|FILE', help="shipped configuration names, YAML/INI files, "
                    "or 'all' (every shipped configuration)")
-    p.add_argument('--maps', nargs='+', default=['all'], help="map names or 'all' (default: the four maps)")
+    p.add_argument('--maps', nargs='+', default=['all'], help="map names, .map files or 'all' (default: the four "
+                   "published maps)")
     p.add_argument('--runs', type=int, default=12, help='repetitions per configuration and map (default 12)')
-    p.add_argument('--mode', default='sim', help='sim (headless simulator, default), ros-sim or emulation')
+    p.add_argument('--mode', default='sim', help='sim (headless simulator, default), sim-vision (headless, camera '
+                   'and vision detector in the loop: sim with --vision), ros-sim or emulation')
+    p.add_argument('--vision', action='store_true', help='the camera and the vision detector find the target, in '
+                   'any mode (default: reaching the target cell finds it); recorded in the manifest')
     p.add_argument('--max-run-time', type=float, metavar='S',
                    help="seconds of mission time per run (default: each configuration's longest max_run_time_s)")
     p.add_argument('--seed', type=int, default=0, help='base seed; run seeds derive from (seed, conf, map, run)')
+    p.add_argument('--navigation', metavar='PRESET|FILE',
+                   help='navigation settings: a shipped preset (navigation, the default: the published behaviour; '
+                        'navigation_as_run: the 2022 runs) or a YAML file; recorded in the manifest')
     p.add_argument('--workers', type=int, help='local worker processes (default: the number of CPUs)')
     p.add_argument('--scheduler', metavar='tcp://HOST:PORT', help='run on this Dask distributed scheduler')
     p.add_argument('--out', default='data', help='data root (default ./data): <out>/<type>/<conf>/Exp-<time>/')
@@ -263,18 +395,51 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--quiet', action='store_true', help='no progress bar')
     p.set_defaults(func=cmd_extract)
 
-    p = sub.add_parser('analyze', help="the paper's tables, figures and a Markdown report")
-    p.add_argument('inputs', nargs='*', help='results CSVs or campaign data folders (default: the 2022 CSVs)')
-    p.add_argument('--out', help='report folder (default analysis-<time stamp>)')
-    p.set_defaults(func=cmd_analyze)
+    p = sub.add_parser('replay', help='replay 2022 runs command by command from their navigation logs and '
+                                      'compare with the logs')
+    p.add_argument('logs', nargs='*', metavar='LOG', help='navigation logs (.txt, .txt.gz), folders of them, or the '
+                   '2022 archive (.tar.gz; the default: the archive beside the workspace)')
+    p.add_argument('--select', metavar='GLOB', help="only logs whose name matches (e.g. '*simulation/conf7.1/*')")
+    p.add_argument('--navigation', metavar='PRESET|FILE',
+                   help='navigation settings to replay with (default navigation_as_run, the 2022 behaviour)')
+    p.add_argument('--out', help='output folder (default replay-<time stamp>): runs/<...>.json per run, summary.md '
+                                 'and summary.json')
+    p.add_argument('--verbose', action='store_true', help='one line per replayed run')
+    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    p.set_defaults(func=cmd_replay)
 
-    p = sub.add_parser('compare', help='a new campaign side by side with the 2022 data')
-    p.add_argument('inputs', nargs='+', help='results CSVs or data folders of the new campaign')
-    p.add_argument('--baseline', nargs='+', help='baseline CSVs (default: the 2022 CSVs)')
+    for name, text in (('analyze', "the paper's tables and figures, report.md and report.html"),
+                       ('report', 'the same as analyze; with --plots also a picture of every run of a campaign')):
+        p = sub.add_parser(name, help=text)
+        p.add_argument('inputs', nargs='*', help='results CSVs or campaign data folders (default: the 2022 CSVs)')
+        p.add_argument('--out', help='report folder (default analysis-<time stamp>)')
+        p.add_argument('--plots', action='store_true', help='draw every run of the campaign folders (map, path, '
+                       'belief, actions, battery, explored %%) into <out>/runs/')
+        p.add_argument('--quiet', action='store_true', help='no progress bar')
+        p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser('compare', help='a study of two or more campaigns or CSVs (one alone: against 2022), '
+                                       'with 95 %% intervals and tests')
+    p.add_argument('inputs', nargs='+', help='campaign data folders or results CSVs, one side each (the first '
+                   'is the reference); a single input is compared with the 2022 data')
+    p.add_argument('--labels', nargs='+', help='names of the inputs in the report (default: folder/file names)')
+    p.add_argument('--baseline', nargs='+', help='CSVs or folders of a reference side put before the inputs '
+                   '(default with one input: the 2022 CSVs)')
     p.add_argument('--baseline-type', default='simulation', choices=extract.EXPERIMENT_TYPES + ('all',),
                    help="rows of the baseline to compare with (default simulation; 'all' for every type)")
+    p.add_argument('--maps', nargs='+', metavar='NAME|FILE', help='compare only the runs on these maps (names or '
+                   '.map files)')
+    p.add_argument('--by', nargs='+', default=list(DEFAULT_STUDY_GROUPS), metavar='COLUMN',
+                   help='group columns (default: conf map type; also mode, navigation, vision, mapFile); the '
+                        'run length is always one')
     p.add_argument('--out', help='report folder (default comparison-<time stamp>)')
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser('notebook', help="run the paper-analysis notebook headless on results CSVs")
+    p.add_argument('inputs', nargs='*', help='results CSVs (default: the 2022 CSVs)')
+    p.add_argument('--out', default='uav4pe_analysis.executed.ipynb', help='the executed notebook (default '
+                   'uav4pe_analysis.executed.ipynb)')
+    p.set_defaults(func=cmd_notebook)
 
     from uav4pe_experiments import search
     search.add_search_parser(sub)

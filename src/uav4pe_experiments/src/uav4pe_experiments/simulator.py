@@ -2,7 +2,9 @@
 
 Cadence (defaults): a planner decision every 10 s of simulated time, the navigation loop at 5 Hz, the dynamics
 at 50 Hz (10 ticks per navigation tick, advanced in one tight loop). At each decision the planner first observes
-the navigation's flight state (0..4) that followed its previous action, then acts; the action goes to the
+what the navigation reported after its previous action (``observe_report`` with the mission loop's report:
+flight state, battery, explored fraction, surface, target found, time, when the policy has it, else the flight
+state 0..4 to ``observe``), then acts; the action goes to the
 navigation at once. The planner decides at most ``n_steps`` times (its configuration's limit; the last action
 then stands). The run ends at the maximum run time (default: the last of the configuration's
 ``max_run_time_s``, 720 s for the main configurations) or when the map is fully explored and the UAV has
@@ -23,7 +25,7 @@ from uav4pe_environments.maps import GridMap
 from uav4pe_environments.vehicle import EmulatedVehicle
 from uav4pe_mission_planner.policy import make_policy
 from uav4pe_navigation.config import NavigationConfig
-from uav4pe_navigation.executor import ActionExecutor
+from uav4pe_navigation.as_run_executor import make_executor
 from uav4pe_navigation.metrics import MissionResult
 from uav4pe_navigation.mission import LoopSettings, MissionLoop, PolicyDecisions, VisionObservation
 from uav4pe_navigation.mission_setup import MissionSetupError, load_mission_setup
@@ -33,14 +35,15 @@ from uav4pe_navigation.recorder import MissionRecorder
 SimulationError = MissionSetupError
 
 
-def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A", seed: int = 0,
+def run_mission(conf: Any = "conf7.1", map_name: Union[str, GridMap] = "map-16A", seed: int = 0,
                 out_dir: Optional[Union[str, os.PathLike]] = None, max_run_time_s: Optional[float] = None,
                 navigation: Union[str, NavigationConfig] = "navigation", policy: Any = None,
                 decision_period_s: float = 10.0, run_name: Optional[str] = None, vision: Any = False) -> MissionResult:
-    """Run one mission; with ``out_dir`` write ``<run>.events.jsonl`` and ``<run>.result.json`` there.
+    """Run one mission; with ``out_dir`` write ``<run>.events.jsonl`` and ``<run>.result.json`` there (``run_name``,
+    default :meth:`~uav4pe_navigation.mission_setup.MissionSetup.run_name`: every result-changing setting).
 
-    ``policy`` (an object with reset/act/observe) replaces the planner built from ``conf``; then
-    ``max_run_time_s`` is required.
+    ``conf`` is a configuration name or file, or a loaded ``MissionConfig``. ``policy`` (an object with
+    reset/act/observe) replaces the planner built from ``conf``; then ``max_run_time_s`` is required.
 
     ``vision`` runs the emulated camera and the detector in the loop (True: a
     ``uav4pe_vision.in_the_loop.VisionInTheLoop`` at its default camera rate, seeded with ``seed``, with the
@@ -65,7 +68,12 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         camera = CameraConfig(camera_offset_body_m=mount.offset_body_m, camera_yaw_body_rad=mount.yaw_body_rad)
         vision = VisionInTheLoop(grid_map, camera_config=camera, seed=seed)  # its default rate, as simulation.launch
     rate = getattr(vision, "rate_hz", None) if with_vision else None
-    settings = LoopSettings(planning_period_s=decision_period_s, vision_rate_hz=0.0 if rate is None else float(rate))
+    command_timing = nav_config.command_timing
+    if not command_timing.first_delay_s < decision_period_s:
+        raise SimulationError("command_timing.first_delay_s (%g s) must be shorter than the decision period (%g s)"
+                              % (command_timing.first_delay_s, decision_period_s))
+    settings = LoopSettings(planning_period_s=decision_period_s, first_decision_s=command_timing.start_s,
+                            vision_rate_hz=0.0 if rate is None else float(rate))
     if policy is None:
         policy = make_policy(setup.config, seed)
 
@@ -73,9 +81,11 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
                                nav_config.battery.model, setup.navigation_name, decision_period_s)
     x0, y0 = cell_to_world(*grid_map.start_cell, cell_size_m=grid_map.cell_size_m, origin_cell=grid_map.start_cell)
     vehicle = EmulatedVehicle(nav_config.dynamics, nav_config.battery, position_enu_m=(x0, y0, 0.0))
-    executor = ActionExecutor(grid_map, vehicle, nav_config, emit=recorder.log)
+    executor = make_executor(grid_map, vehicle, nav_config, emit=recorder.log)
     loop = MissionLoop(executor, recorder, setup.max_run_time_s, settings, max_decisions=setup.max_decisions)
-    decisions = PolicyDecisions(policy)
+    planner = PolicyDecisions(policy, report=loop.report)
+    decisions = (FirstDecisionLate(planner, command_timing.first_delay_s) if command_timing.first_delay_s > 0
+                 else planner)
     camera = CameraInTheLoop(vision, vehicle.dynamics) if with_vision else None
 
     t_dyn = 0.0
@@ -89,14 +99,35 @@ def run_mission(conf: str = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
         vehicle.advance(steps_per_tick)
         t_dyn += perf() - t0
 
-    timing = {"total_s": round(time.perf_counter() - wall_start, 4), "planner_s": round(decisions.planner_s, 4),
+    timing = {"total_s": round(time.perf_counter() - wall_start, 4), "planner_s": round(planner.planner_s, 4),
               "navigation_s": round(loop.navigation_s, 4), "dynamics_s": round(t_dyn, 4)}
     if camera is not None:
         timing["vision_s"] = round(camera.vision_s, 4)
     result = loop.finish(now, end_reason, vehicle.dynamics.armed_time_s, timing)
     if out_dir is not None:
-        recorder.write(result, out_dir, run_name)
+        recorder.write(result, out_dir, run_name or setup.run_name(decision_period_s))
     return result
+
+
+class FirstDecisionLate:
+    """A decision source whose first decision comes ``delay_s`` after it is due, the later ones on time (the
+    navigation settings' ``command_timing.first_delay_s``: the 2022 planner's first search was slow)."""
+
+    def __init__(self, source: PolicyDecisions, delay_s: float):
+        self.source = source
+        self.delay_s = float(delay_s)
+        self._first_due_s: Optional[float] = None
+        self._first_taken = False
+
+    def take(self, now_s: float, due: bool, observed_state: int, wait_s: float):
+        if self._first_taken:
+            return self.source.take(now_s, due, observed_state, wait_s)
+        if due and self._first_due_s is None:
+            self._first_due_s = now_s
+        if self._first_due_s is None or now_s < self._first_due_s + self.delay_s - 1e-9:
+            return ()
+        self._first_taken = True
+        return self.source.take(now_s, True, observed_state, wait_s)
 
 
 class CameraInTheLoop:

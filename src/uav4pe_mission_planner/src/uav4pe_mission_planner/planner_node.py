@@ -1,12 +1,14 @@
 """The mission planner node: one planner decision per planning period, on the mission clock.
 
 Subscribes
-  ~state (uav4pe_msgs/MissionState, remapped to the navigation's): the navigation's flight state, the planner's
-      observation, with the mission time of its tick, the tick period and the mission clock's origin. Messages with
-      an unknown flight state are rejected with a throttled warning.
+  ~state (uav4pe_msgs/MissionState, remapped to the navigation's): what the navigation reports (flight state,
+      battery, explored fraction, surface, target found, mission time), which the configuration's formulation turns
+      into its observation, with the tick period and the mission clock's origin. Messages with an unknown flight
+      state are rejected with a throttled warning.
 Publishes
   ~command (uav4pe_msgs/Action, latched): each decision, stamped with the ROS time of its due time, with the planner
-      information (tree queries, planning time, root values and visits, belief before the decision).
+      information (tree queries, planning time, root values and visits by navigation command, belief over the
+      flight states before the decision).
   /diagnostics (diagnostic_updater, 1 Hz of ROS time): "planner" (decisions, planning time, the next due time; WARN
       when a decision is late).
 Parameters
@@ -36,6 +38,7 @@ from uav4pe_environments.schedule import CLOCK_TOLERANCE_S, Periodic, reached
 from uav4pe_environments.vocabulary import N_ACTIONS, N_FLIGHT_STATES
 
 from uav4pe_mission_planner.config import load_config
+from uav4pe_mission_planner.formulation import NavigationReport
 from uav4pe_mission_planner.policy import make_policy
 
 
@@ -49,7 +52,7 @@ class PlannerNode:
         self.first_decision_s = first_decision_s
         self.state_wait_s = state_wait_s
         self.cond = threading.Condition()
-        self.latest = None          # the latest MissionState
+        self.latest = None          # (the latest MissionState, its NavigationReport)
         self.decisions = 0
         self.origin_ns = 0          # ROS time of mission time 0
         self.next_due_s = first_decision_s
@@ -65,8 +68,13 @@ class PlannerNode:
             rospy.logwarn_throttle(5.0, "mission planner: ignoring a MissionState with unknown flight_state %d"
                                    % msg.flight_state)
             return
+        try:
+            report = report_of(msg)
+        except ValueError as error:
+            rospy.logwarn_throttle(5.0, "mission planner: ignoring a MissionState: %s" % error)
+            return
         with self.cond:
-            self.latest = msg
+            self.latest = (msg, report)
             self.cond.notify_all()
 
     def wait_for_mission_start(self):
@@ -74,24 +82,24 @@ class PlannerNode:
         with self.cond:
             while not rospy.is_shutdown():
                 if self.latest is not None:
-                    return self.latest.mission_start.to_nsec()
+                    return self.latest[0].mission_start.to_nsec()
                 self.cond.wait(0.1)
         return None
 
     def _observation(self, due_s):
-        """The flight state of the tick before `due_s` (or the latest one after a wall-clock wait)."""
+        """The navigation's report of the tick before `due_s` (or the latest one after a wall-clock wait)."""
         deadline = time.monotonic() + self.state_wait_s
         with self.cond:
             while not rospy.is_shutdown():
-                latest = self.latest
-                if latest is not None and reached(latest.mission_time_s, due_s - latest.tick_period_s,
-                                                  CLOCK_TOLERANCE_S):
+                state = None if self.latest is None else self.latest[0]
+                if state is not None and reached(state.mission_time_s, due_s - state.tick_period_s,
+                                                 CLOCK_TOLERANCE_S):
                     break
                 left = deadline - time.monotonic()
                 if left <= 0:
                     break
                 self.cond.wait(min(left, 0.1))
-            return None if self.latest is None else int(self.latest.flight_state)
+            return None if self.latest is None else self.latest[1]
 
     def run(self, origin_ns, now_s=0.0):
         """Decide at every due time (mission seconds) from `now_s` on: a planner (re)started mid-mission (more than
@@ -109,16 +117,17 @@ class PlannerNode:
             if not wait_until(stamp_ns * 1e-9, self.diagnostics.update):
                 return
             if last_action is not None:
-                observation = self._observation(due)
-                if observation is not None:
-                    self.policy.observe(last_action, observation)
+                report = self._observation(due)
+                if report is not None:
+                    observe(self.policy, last_action, report)
             start = time.perf_counter()
             action, info = self.policy.act()
             self.last_planning_s = time.perf_counter() - start
             self.decisions += 1
             last_action = int(action)
             self.pub.publish(action_message(action, self.decisions, info,
-                                            rospy.Time(stamp_ns // 10 ** 9, stamp_ns % 10 ** 9)))
+                                            rospy.Time(stamp_ns // 10 ** 9, stamp_ns % 10 ** 9),
+                                            getattr(self.policy, "formulation", None)))
         self.next_due_s = math.nan
 
     def diagnose(self, stat):
@@ -134,8 +143,25 @@ class PlannerNode:
         stat.add("planning period (s)", "%.1f" % self.period_s)
         stat.add("next due (mission s)", "%.1f" % self.next_due_s)
         stat.add("last planning time (s)", "%.4f" % self.last_planning_s)
-        stat.add("observed state", "none yet" if self.latest is None else str(self.latest.flight_state))
+        stat.add("observed state", "none yet" if self.latest is None else str(self.latest[1].flight_state))
         return stat
+
+
+def report_of(msg) -> NavigationReport:
+    """The planner's NavigationReport of a uav4pe_msgs/MissionState."""
+    return NavigationReport(flight_state=int(msg.flight_state),
+                            battery_fraction=min(1.0, max(0.0, float(msg.battery_fraction))),
+                            explored_fraction=min(1.0, max(0.0, float(msg.explored_fraction))),
+                            surface_type=int(msg.surface_type), target_found=bool(msg.target_found),
+                            mission_time_s=max(0.0, float(msg.mission_time_s)))
+
+
+def observe(policy, action, report: NavigationReport) -> None:
+    """Everything the navigation reported to a policy that takes it, else the flight state."""
+    if hasattr(policy, "observe_report"):
+        policy.observe_report(action, report)
+    else:
+        policy.observe(action, report.flight_state)
 
 
 def wait_until(due_s, idle=lambda: None):
@@ -165,14 +191,19 @@ def _info(info, key, default):
     return default if value is None else value
 
 
-def action_message(action, decision_number, info, stamp):
-    """The uav4pe_msgs/Action of a decision and its planner information."""
+def action_message(action, decision_number, info, stamp, formulation=None):
+    """The uav4pe_msgs/Action of a decision and its planner information; with the policy's `formulation`, root
+    values and visits are given by navigation command (its actions may be more, or named otherwise)."""
     msg = Action(action=int(action), decision_number=decision_number)
     msg.header.stamp = stamp
     msg.tree_queries = int(_info(info, "tree_queries", 0))
     msg.planning_time_s = float(_info(info, "planning_time_s", 0.0))
-    msg.root_values = [float(v) for v in _info(info, "root_values", [math.nan] * N_ACTIONS)]
-    msg.root_visits = [int(v) for v in _info(info, "root_visits", [0] * N_ACTIONS)]
+    values = _info(info, "root_values", [math.nan] * N_ACTIONS)
+    visits = _info(info, "root_visits", [0] * N_ACTIONS)
+    if formulation is not None:
+        values, visits = formulation.per_command(values, visits)
+    msg.root_values = [float(v) for v in values]
+    msg.root_visits = [int(v) for v in visits]
     msg.belief = [float(v) for v in _info(info, "belief", [1.0] + [0.0] * (N_FLIGHT_STATES - 1))]
     return msg
 
@@ -183,7 +214,8 @@ def warm_up(config, seed):
     policy = make_policy(config, seed)
     policy.reset()
     action, _ = policy.act()
-    policy.observe(int(action), 0)
+    observe(policy, int(action), NavigationReport(flight_state=0, battery_fraction=1.0, explored_fraction=0.0,
+                                                  surface_type=1, target_found=False, mission_time_s=0.0))
     policy.act()
 
 

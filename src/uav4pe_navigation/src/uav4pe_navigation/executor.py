@@ -97,13 +97,7 @@ class ActionExecutor:
     # --- public API -----------------------------------------------------------------------------------------
     def command(self, action: int, now_s: float) -> None:
         """A planner action arrived; it takes over from the next :meth:`update` (the current one is dropped)."""
-        if isinstance(action, numbers.Integral) and not isinstance(action, bool):
-            action = int(action)
-        name = action_label(action)  # (an error naming the actions for anything else)
-        self._now = now_s
-        self.commands_received += 1
-        self.current_action = action
-        self._emit("command", action=action, name=name)
+        action = self._receive(action, now_s)
         if self._emergency:
             self._deferred = action
             self._emit("command_deferred", action=action, reason="battery emergency landing in progress")
@@ -112,6 +106,17 @@ class ActionExecutor:
             return  # the same action again: carry on (the original did not restart a running action)
         self._task = self._task_for(action)
         self._task_action = action
+
+    def _receive(self, action: int, now_s: float) -> int:
+        """Check, count and log an arriving command; returns it as an int."""
+        if isinstance(action, numbers.Integral) and not isinstance(action, bool):
+            action = int(action)
+        name = action_label(action)  # (an error naming the actions for anything else)
+        self._now = now_s
+        self.commands_received += 1
+        self.current_action = action
+        self._emit("command", action=action, name=name)
+        return action
 
     def update(self, now_s: float, vehicle_state: VehicleState) -> None:
         """One navigation tick: safety checks, then the current action's next step, then the setpoint."""
@@ -306,18 +311,22 @@ class ActionExecutor:
             self._emit("moving_to_cell", cell=list(target), explored_pct=round(100.0 * self.exploration.fraction, 2))
             x, y = self._centre_of(target)
             if (yield from self._safe_goto(here, x, y, altitude)):
-                self._last_goal_cell = target
-                newly, is_target = self.exploration.mark_reached(target)
-                self._emit("cell_reached", cell=list(target), newly_explored=newly,
-                           explored_pct=round(100.0 * self.exploration.fraction, 2))
-                if is_target and self.exploration.find_target_on_reach:
-                    self.target_found_time_s = self._now
-                    self.target_found_cell = tuple(target)
-                    self.target_found_position_m = (x, y)
-                    self._emit("target_found", cell=list(target))
-                if newly and self.exploration.complete:
-                    self.full_exploration_time_s = self._now
-                    self.full_exploration_action_index = self.commands_received
+                self._cell_reached(target, x, y)
+
+    def _cell_reached(self, target: Tuple[int, int], x: float, y: float) -> None:
+        """The goal to ``target`` (centre x, y) converged: mark the cell explored, find the target on it."""
+        self._last_goal_cell = target
+        newly, is_target = self.exploration.mark_reached(target)
+        self._emit("cell_reached", cell=list(target), newly_explored=newly,
+                   explored_pct=round(100.0 * self.exploration.fraction, 2))
+        if is_target and self.exploration.find_target_on_reach:
+            self.target_found_time_s = self._now
+            self.target_found_cell = tuple(target)
+            self.target_found_position_m = (x, y)
+            self._emit("target_found", cell=list(target))
+        if newly and self.exploration.complete:
+            self.full_exploration_time_s = self._now
+            self.full_exploration_action_index = self.commands_received
 
     def _pose_cell(self) -> Tuple[int, int]:
         if self.config.pose_cell == "goal":

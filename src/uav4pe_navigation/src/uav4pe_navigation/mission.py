@@ -4,7 +4,8 @@ The headless simulator and the ROS navigation node both call :meth:`MissionLoop.
 (the loop rate, 5 Hz by default) with the tick's time and the vehicle's state, and hand it where decisions and
 vision results come from. What one tick does, in this order:
 
-1. the mission record (:class:`~uav4pe_navigation.recorder.MissionRecorder`) samples position and battery;
+1. the mission record (:class:`~uav4pe_navigation.recorder.MissionRecorder`) samples position and battery (and
+   logs them as a ``track`` event once per mission second);
 2. end conditions: the map explored and the UAV landed (``explored_and_landed``), or the maximum run time reached
    (``max_run_time``; the result then gives the run time as the mission time);
 3. planner decisions: at the due times ``first_decision_s + k * planning_period_s`` (k below the planner's
@@ -39,7 +40,8 @@ import time
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from uav4pe_environments.schedule import Periodic
-from uav4pe_environments.vocabulary import FlightState, action_label
+from uav4pe_environments.vocabulary import FlightState, Surface, action_label
+from uav4pe_mission_planner.formulation import NavigationReport
 
 from uav4pe_navigation.mission_setup import MissionSetupError
 from uav4pe_navigation.watchdog import PlannerWatchdog
@@ -143,11 +145,16 @@ class LoopSettings:
 
 class PolicyDecisions:
     """A decision source that calls a policy in-line at each due time (the headless harness): the policy first
-    observes the flight state that followed its previous action, then acts."""
+    observes what followed its previous action, then acts. A policy with ``observe_report`` gets everything the
+    navigation reported after the previous tick (``report()``, e.g. :meth:`MissionLoop.report`); any other gets
+    the flight state (``observe``)."""
 
-    def __init__(self, policy: Any, timer: Callable[[], float] = time.perf_counter):
+    def __init__(self, policy: Any, timer: Callable[[], float] = time.perf_counter,
+                 report: Optional[Callable[[], Any]] = None):
         self.policy = policy
         self.timer = timer
+        self.report = report
+        self._observe_report = getattr(policy, "observe_report", None) if report is not None else None
         self.last_action: Optional[int] = None
         self.planner_s = 0.0   # wall seconds spent in the policy
         policy.reset()
@@ -157,7 +164,10 @@ class PolicyDecisions:
             return ()
         start = self.timer()
         if self.last_action is not None:
-            self.policy.observe(self.last_action, observed_state)
+            if self._observe_report is not None:
+                self._observe_report(self.last_action, self.report())
+            else:
+                self.policy.observe(self.last_action, observed_state)
         action, info = self.policy.act()
         self.planner_s += self.timer() - start
         self.last_action = int(action)
@@ -182,6 +192,7 @@ class MissionLoop:
             raise MissionSetupError("max run time must be a positive number of seconds, got %r" % (max_run_time_s,))
         self.executor = executor
         self.recorder = recorder
+        self.last_decision: Optional[Decision] = None
         self.settings = settings
         self.max_run_time_s = float(max_run_time_s)
         self.warn = warn or logging.getLogger(__name__).warning
@@ -203,6 +214,7 @@ class MissionLoop:
         self.decisions = 0              # decisions applied
         self.vision_ticks = 0           # ticks that applied vision results
         self._last_frame: Optional[int] = None
+        self._reported: Optional[Tuple[Any, float]] = None   # (vehicle state, time) of the last tick
         self.navigation_s = 0.0         # wall seconds spent in the executor
 
     # --- what the harnesses read ----------------------------------------------------------------------------
@@ -242,7 +254,7 @@ class MissionLoop:
         """One navigation tick at ``now_s`` (a tick time) with the vehicle's ``state``; the end reason when the
         mission is over (the tick then does nothing more), else None."""
         executor = self.executor
-        self.recorder.sample(state.position_enu_m, state.battery_fraction)
+        self.recorder.sample(state.position_enu_m, state.battery_fraction, now_s)
         if executor.mission_complete:
             return EXPLORED_AND_LANDED
         if self.ticks.nearest_index(now_s) >= self._end_index:
@@ -258,9 +270,24 @@ class MissionLoop:
         start = self.timer()
         executor.update(now_s, state)
         self.navigation_s += self.timer() - start
+        self._reported = (state, now_s)
         return None
 
+    def report(self) -> NavigationReport:
+        """What the navigation reported after the last tick (the ROS node publishes the same as MissionState):
+        flight state, battery, explored fraction, surface under the UAV, target found and mission time."""
+        if self._reported is None:
+            raise RuntimeError("no navigation tick has run yet")
+        state, now_s = self._reported
+        executor = self.executor
+        return NavigationReport(flight_state=executor.flight_state, battery_fraction=state.battery_fraction,
+                                explored_fraction=executor.exploration.fraction,
+                                target_found=executor.exploration.target_found, mission_time_s=now_s,
+                                surface_type=int(Surface.UNKNOWN) if executor.surface_type is None
+                                else executor.surface_type)
+
     def apply_decision(self, now_s: float, decision: Decision) -> None:
+        self.last_decision = decision   # what the views show: the current action and the belief behind it
         action = int(decision.action)
         self.recorder.decision(now_s, action, decision.info, self.executor.flight_state)
         self.executor.command(action, now_s)

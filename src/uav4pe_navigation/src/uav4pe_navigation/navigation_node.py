@@ -27,14 +27,21 @@ Parameters
   from the mission's namespace (mission.launch sets them once there, for the planner as well); the private
   ~planner_wait_s (5.0), ~first_planner_wait_s (60), ~planner_timeout_periods (3), ~failsafe_hover_s (5),
   ~vision_rate_hz (0 = do not wait for camera frames), ~vision_wait_s (5.0), ~first_vision_wait_s (60).
-  ~out (str, "" = $ROS_HOME/runs), ~run_name (str, ""), ~run_type (str, "simulation": "emulation", "real").
+  ~out (str, "" = $ROS_HOME/runs), ~run_name (str, "" = the conf, map and seed and every non-default setting that
+  changes the result, ``MissionSetup.run_name``), ~run_type (str, "simulation": "emulation", "real").
+  ~end_launch (bool, false): at the mission's normal end, ask the roslaunch that started the node to shut down.
+  ~wait_for_recorder (str, ""): the rosbag recorder node (record:=true); the mission goes on past its first tick
+  once the recorder records (rosbag starts when the clock is past 0), so the bag holds the mission from 0.2 s.
 Mission time is ROS time minus an origin (uav4pe_navigation.mission.MissionClock): 0 under sim time (the emulated
 modes' /clock starts with the mission), the first tick's stamp on the wall clock (real mode).
-The node exits (and, being required, ends the launch) when the map is explored and the UAV landed, or at the
-maximum run time, after writing the event log and the result. Bad parameters stop it at once, named.
+The node exits when the map is explored and the UAV landed, or at the maximum run time, after writing the event
+log and the result; with ~end_launch it first ends its launch the way Ctrl-C does, so a normal end prints no
+"REQUIRED process has died" banner (the node stays required: a navigation that dies still ends the launch, loudly).
+Bad parameters stop it at once, named.
 """
 import os
 import queue
+import signal
 import sys
 import time
 
@@ -50,8 +57,8 @@ from visualization_msgs.msg import MarkerArray
 from uav4pe_environments.schedule import Periodic
 from uav4pe_navigation import ros_conversions as conv
 from uav4pe_navigation.config import parse_navigation_config
+from uav4pe_navigation.as_run_executor import make_executor
 from uav4pe_navigation.diagnostics import diagnose_mission
-from uav4pe_navigation.executor import ActionExecutor
 from uav4pe_navigation.inboxes import DecisionInbox, VisionInbox
 from uav4pe_navigation.mission import LoopSettings, MissionClock, MissionLoop
 from uav4pe_navigation.mission_setup import load_mission_setup
@@ -60,18 +67,20 @@ from uav4pe_navigation.ros_vehicle import RosEmulatorVehicle
 
 EVERY_SECOND = Periodic(1.0)  # the path and the rviz view
 SHARED = ("planning_period_s", "first_decision_s")  # the mission namespace's, which the planner reads too
+RECORDER_WAIT_S = 30.0   # wall seconds the mission waits for its rosbag recorder to subscribe
 
 
 class NavigationNode:
     """Wires the mission loop to ROS; the loop runs in the main thread (`run`), callbacks only convert and queue."""
 
     def __init__(self, setup, settings, out_dir, run_name="", run_type="simulation", clock=None):
-        self.grid, self.out_dir, self.run_name = setup.grid, out_dir, run_name
+        self.grid, self.out_dir = setup.grid, out_dir
+        self.run_name = run_name or setup.run_name(settings.planning_period_s)
         self.vehicle = RosEmulatorVehicle(rospy.Publisher("~vehicle_command", VehicleCommand, queue_size=50))
         self.recorder = MissionRecorder(setup.conf_name, self.grid.name, setup.seed, setup.max_run_time_s,
                                         setup.nav_config.strategy, setup.nav_config.battery.model,
                                         setup.navigation_name, settings.planning_period_s, kind=run_type)
-        self.executor = ActionExecutor(self.grid, self.vehicle, setup.nav_config, emit=self.recorder.log)
+        self.executor = make_executor(self.grid, self.vehicle, setup.nav_config, emit=self.recorder.log)
         self.loop = MissionLoop(self.executor, self.recorder, setup.max_run_time_s, settings,
                                 max_decisions=setup.max_decisions, warn=rospy.logwarn, clock=clock)
         self.decisions = DecisionInbox(should_stop=rospy.is_shutdown)
@@ -149,7 +158,8 @@ class NavigationNode:
         if second:
             self.path.poses.append(conv.pose_stamped(state.position_enu_m, yaw_rad, stamp))
         if (second or changed) and self.pub_markers.get_num_connections() > 0:
-            self.pub_markers.publish(conv.mission_view(ex, self.grid, state, stamp, self.battery))
+            self.pub_markers.publish(conv.mission_view(ex, self.grid, state, stamp, self.loop.last_decision,
+                                                       self.battery))
         if second and self.pub_path.get_num_connections() > 0:
             self.path.header.stamp = stamp
             self.pub_path.publish(self.path)
@@ -160,7 +170,22 @@ class NavigationNode:
         self.pub_occupancy.publish(conv.occupancy_grid(live, stamp))
         self.explored_published = self.executor.exploration.explored_count
 
-    def run(self):
+    def wait_for_recorder(self, node_name, timeout_s=RECORDER_WAIT_S):
+        """Hold the mission (the lock-step emulator waits for our first answer) until the rosbag recorder
+        ``node_name`` subscribes to the mission state, so the bag holds the mission from its start."""
+        deadline = time.monotonic() + timeout_s
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            # connected to us (rosbag subscribes to every recorded topic at once, when the clock is past 0)
+            if self.pub_state.impl.has_connection(node_name):
+                return True
+            time.sleep(0.05)
+        rospy.logwarn("navigation: the recorder %s did not subscribe within %.0f s; starting anyway"
+                      % (node_name, timeout_s))
+        return False
+
+    def run(self, recorder=""):
+        """The mission, tick by tick; with ``recorder`` (a rosbag node) it first waits for the recorder after the
+        first tick: rosbag subscribes only once the clock is valid (past 0), which in lock-step is the first tick."""
         self.publish_map(rospy.Time.now())
         wall0 = time.perf_counter()
         reason, last = None, None
@@ -173,13 +198,18 @@ class NavigationNode:
                                      self.loop.tick_time_of_stamp(status.header.stamp.to_nsec()) <= self.now_s):
                 self.vehicle.resend_last()  # the emulator repeats a state until it has our answer to it
                 continue
+            if recorder and last is not None:
+                waited = time.perf_counter()
+                self.wait_for_recorder(recorder)
+                recorder = ""
+                wall0 += time.perf_counter() - waited   # the mission's wall time leaves the wait out
             last = status
             reason = self.tick(status)
         if reason is None:
             return None   # shut down from outside: no result
         result = self.loop.finish(self.now_s, reason, self.vehicle.armed_time_s,
                                   timing={"total_s": round(time.perf_counter() - wall0, 4)})
-        path = self.recorder.write(result, self.out_dir, self.run_name or None)
+        path = self.recorder.write(result, self.out_dir, self.run_name)
         rospy.loginfo("navigation: mission over (%s): %s; result %s" % (reason, result.summary(), path))
         print(result.summary(), flush=True)
         print("result: %s" % path, flush=True)
@@ -216,9 +246,31 @@ def main(argv=None):
         return 1
     rospy.loginfo("navigation: %s, %s, up to %.0f s of mission time on the %s clock" % (
         setup.grid.name, setup.conf_name, setup.max_run_time_s, "wall" if rospy.rostime.is_wallclock() else "sim"))
-    result = node.run()
+    recorder = str(param("wait_for_recorder", ""))
+    result = node.run(recorder=rospy.resolve_name(recorder) if recorder else "")
+    if result is not None and param("end_launch", False):
+        end_launch()
     rospy.signal_shutdown("mission over")
     return 0 if result is not None else 1
+
+
+def end_launch(timeout_s=10.0):
+    """Ask the roslaunch that started this node to shut down (SIGINT, as Ctrl-C does) and wait until it stops this
+    node: a mission that ended normally then ends its launch without roslaunch's "REQUIRED process has died"
+    banner, which stays for a navigation that dies. Only a parent that is roslaunch itself is signalled."""
+    parent = os.getppid()
+    try:
+        with open("/proc/%d/cmdline" % parent, "rb") as handle:
+            command = handle.read().split(b"\0")
+    except OSError:
+        return False
+    if not any(os.path.basename(part.decode(errors="replace")) == "roslaunch" for part in command[:2]):
+        return False
+    os.kill(parent, signal.SIGINT)
+    deadline = time.monotonic() + timeout_s
+    while not rospy.is_shutdown() and time.monotonic() < deadline:
+        time.sleep(0.05)   # roslaunch's SIGINT to this node shuts rospy down
+    return True
 
 
 if __name__ == "__main__":
