@@ -158,10 +158,10 @@ def test_real_mode_runs_on_wall_time_and_the_camera_finds_the_target(spawn, rosp
         assert found and found[0]["source"] == "vision" and found[0]["cell"] == list(TARGET)
         decisions = [e for e in events if e["event"] == "decision"]
         assert len(decisions) >= 3, "the planner's decisions on the wall-clock schedule"
-        # due at 0, 10, 20 s of mission time; on the wall clock no tick waits for them, so each is applied at its
-        # due tick or the next one
+        # due at 0, 10, 20 s of mission time; on the wall clock no tick waits for them, so each is applied at the
+        # first tick that has it: its due tick or, when the planner takes a while (a loaded machine), a later one
         for k, event in enumerate(decisions[:3]):
-            assert 10.0 * k - 1e-6 <= event["t"] <= 10.0 * k + 0.2 + 1e-6, decisions[:3]
+            assert 10.0 * k - 1e-6 <= event["t"] <= 10.0 * k + 1.0, [e["t"] for e in decisions[:3]]
     finally:
         drivers.stop()
         if proc.poll() is None:

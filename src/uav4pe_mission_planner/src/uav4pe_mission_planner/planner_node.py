@@ -86,6 +86,20 @@ class PlannerNode:
                 self.cond.wait(0.1)
         return None
 
+    def mission_not_started(self, wait_s):
+        """True when the navigation's mission has had no decision yet (its states, waited for up to `wait_s` wall
+        seconds, count no command): then this start is the mission's, and decision 0 is due whatever the clock
+        reads (an emulation bridge's clock runs from its own start, and the planner may take a while to come up).
+        False without any state (nothing says the mission is new) or after a decision (a restart)."""
+        deadline = time.monotonic() + wait_s
+        with self.cond:
+            while self.latest is None and not rospy.is_shutdown():
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    break
+                self.cond.wait(min(left, 0.1))
+            return self.latest is not None and self.latest[0].command_count == 0
+
     def _observation(self, due_s):
         """The navigation's report of the tick before `due_s` (or the latest one after a wall-clock wait)."""
         deadline = time.monotonic() + self.state_wait_s
@@ -101,15 +115,15 @@ class PlannerNode:
                 self.cond.wait(min(left, 0.1))
             return None if self.latest is None else self.latest[1]
 
-    def run(self, origin_ns, now_s=0.0):
+    def run(self, origin_ns, now_s=0.0, fresh=False):
         """Decide at every due time (mission seconds) from `now_s` on: a planner (re)started mid-mission (more than
-        one period after the first due time) joins at the next due time instead of replaying the decisions it
-        missed (its policy starts again from the initial belief)."""
+        one period after the first due time, unless the mission is `fresh`: no decision yet) joins at the next due
+        time instead of replaying the decisions it missed (its policy starts again from the initial belief)."""
         self.policy.reset()
         self.origin_ns = origin_ns
         last_action = None
         schedule = Periodic(self.period_s, self.first_decision_s, what="planning_period_s")
-        first_slot = schedule.join_index(now_s)  # at once within the first period, else the next due time
+        first_slot = 0 if fresh else schedule.join_index(now_s)  # at once within the first period, else the next
         while not rospy.is_shutdown() and self.decisions < self.n_steps:
             due = schedule.time_of(first_slot + self.decisions)
             self.next_due_s = due
@@ -250,9 +264,10 @@ def main(argv=None):
         if origin_ns is None:
             return 0
         now = (rospy.get_rostime().to_nsec() - origin_ns) * 1e-9
-    rospy.loginfo("mission planner: %s (%s), seed %d, one decision every %.1f s"
-                  % (config.name, config.policy, seed, period_s))
-    node.run(origin_ns, now)
+    fresh = node.mission_not_started(node.state_wait_s)
+    rospy.loginfo("mission planner: %s (%s), seed %d, one decision every %.1f s%s"
+                  % (config.name, config.policy, seed, period_s, ", from decision 0" if fresh else ""))
+    node.run(origin_ns, now, fresh)
     while not rospy.is_shutdown():   # the last action stands; keep reporting
         node.diagnostics.update()
         time.sleep(0.2)

@@ -11,7 +11,8 @@ Subscribes
       target with target_detection vision.
 Publishes
   ~vehicle_command (uav4pe_msgs/VehicleCommand): one per tick (setpoint, arm, mode).
-  ~state (uav4pe_msgs/MissionState): every navigation tick, with the mission time and its origin (mission_start).
+  ~state (uav4pe_msgs/MissionState): every navigation tick, with the mission time and its origin (mission_start);
+      the first tick's also before it waits for the planner's first decision.
   ~map (uav4pe_msgs/Map) and ~occupancy (nav_msgs/OccupancyGrid: unexplored -1, explored 0, dangerous 100), both
       latched: at start and whenever a cell is explored.
   ~path (nav_msgs/Path): the flown trajectory, 1 Hz; ~markers (visualization_msgs/MarkerArray): cells, target,
@@ -138,7 +139,9 @@ class NavigationNode:
         """One navigation tick; returns the end reason when the mission is over, else None."""
         now = self.loop.tick_time_of_stamp(status.header.stamp.to_nsec())
         self.vehicle.set_status(status)
-        self.state, self.now_s = self.vehicle.state(now), now
+        first, self.state, self.now_s = self.state is None, self.vehicle.state(now), now
+        if first:   # before the first tick waits for decision 0: the planner learns that the mission starts now
+            self.publish_state(status.header.stamp, self.state)
         reason = self.loop.tick(now, self.state, self.decisions, self.vision)
         if reason is None:
             self.vehicle.flush(status.header.stamp)
@@ -146,11 +149,15 @@ class NavigationNode:
         self.diagnostics.update()
         return reason
 
-    def publish(self, stamp, yaw_rad, state):
+    def publish_state(self, stamp, state):
         ex, clock = self.executor, self.loop.clock
         self.pub_state.publish(conv.mission_state(ex, state, self.grid, self.loop.emergency_reason, stamp, self.now_s,
                                                   rospy.Time(clock.origin_ns // 10 ** 9, clock.origin_ns % 10 ** 9),
                                                   self.loop.ticks.period_s))
+
+    def publish(self, stamp, yaw_rad, state):
+        ex = self.executor
+        self.publish_state(stamp, state)
         changed = ex.exploration.explored_count != self.explored_published
         if changed:
             self.publish_map(stamp)
