@@ -49,3 +49,38 @@ def test_planner_started_mid_mission_decides_at_the_next_due_time(rospy_node, sp
         stop.set()
         thread.join(timeout=2)
         rospy_node.set_param("/use_sim_time", False)
+
+
+def test_planner_started_late_into_a_mission_without_decisions_starts_from_decision_0(rospy_node, spawn):
+    # An emulation bridge's clock runs from its own start: a planner whose warm-up ends at 17.3 s of that clock
+    # still owes the navigation decision 0 when the navigation's states count no command yet.
+    from rosgraph_msgs.msg import Clock
+    from uav4pe_msgs.msg import Action, MissionState
+
+    rospy_node.set_param("/use_sim_time", True)
+    clock_pub = rospy_node.Publisher("/clock", Clock, queue_size=10)
+    state_pub = rospy_node.Publisher("/fresh_test/state", MissionState, queue_size=10)
+    actions = []
+    sub = rospy_node.Subscriber("/fresh_test/command", Action, actions.append, queue_size=100)
+    stop = threading.Event()
+
+    def publish():
+        while not stop.wait(0.02):
+            clock_pub.publish(Clock(clock=rospy_node.Time.from_sec(17.3)))
+            state = MissionState(flight_state=0, command_count=0, mission_time_s=0.0, tick_period_s=0.2)
+            state_pub.publish(state)
+
+    thread = threading.Thread(target=publish, daemon=True)
+    thread.start()
+    try:
+        spawn(sys.executable, "-m", "uav4pe_mission_planner.planner_node", "__name:=fresh_test", "_conf:=conf0",
+              "~state:=/fresh_test/state", "_state_wait_s:=5.0")
+        deadline = time.monotonic() + 60
+        while not actions and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert actions, "no decision"
+        assert actions[0].header.stamp.to_sec() == 0.0 and actions[0].decision_number == 1
+    finally:
+        stop.set()
+        thread.join(timeout=2)
+        rospy_node.set_param("/use_sim_time", False)
