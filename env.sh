@@ -16,7 +16,9 @@ _uav4pe_enter() {
 _uav4pe_enter
 unset -f _uav4pe_enter
 export ROS_HOME="${ROS_HOME:-$_uav4pe_root/.ros_home}"
-export ROS_IP="${ROS_IP:-127.0.0.1}"
+# ROS_IP / ROS_HOSTNAME (loopback unless the user set one) and ROS_ETC_DIR (the workspace's ROS core, whose rosout
+# listens on loopback) come from uav4pe_environments' environment hook, which setup.bash sources in the devel and
+# the install space alike (src/uav4pe_environments/env-hooks/20.uav4pe_network.sh.em).
 export MAVLINK20=1
 mkdir -p "$ROS_HOME"
 unset _uav4pe_root

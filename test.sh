@@ -12,7 +12,7 @@ mapfile -t rostests < <(find src -path '*/test/*.test' | sort)
 for t in "${rostests[@]}"; do
   pkg=$(basename "$(dirname "$(dirname "$t")")")
   echo "== rostest $pkg $(basename "$t")"
-  rostest "$pkg" "$(basename "$t")" || rc=1
+  rostest "$pkg" "$(basename "$t")" || rc=1   # (emulation picks free MAVLink ports itself)
 done
 echo "== pytest"
 # Two workers (pytest-xdist): every integration test has its own ROS master on a free port, so they run side by

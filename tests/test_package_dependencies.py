@@ -41,6 +41,7 @@ PYTHON_KEYS = {
     "optuna": "python3-optuna",
     "pandas": "python3-pandas",
     "pomdp_py": "python3-pomdp-py-pip",
+    "psutil": "python3-psutil",
     "pymavlink": "python3-pymavlink",
     "pytest": "python3-pytest",
     "rospkg": "python3-rospkg",
@@ -225,7 +226,7 @@ def keys_of(uses, local_modules):
 
 def used(pkg):
     """(run-time keys, test-only keys), each {key: optional?}."""
-    local = {p.stem for p in files_of_tests(pkg)}
+    local = {p.stem for p in files_of_tests(pkg)} | {"conftest"}   # the tests' helpers and the workspace's fixtures
     build, testing = cmake_packages(pkg)
     run = keys_of(scan(run_files(pkg)), local)
     for name in launch_packages(pkg, "launch") | message_packages(pkg) | build:

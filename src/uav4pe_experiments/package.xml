@@ -21,10 +21,12 @@
   <!-- the ros-sim and emulation campaign modes: a private master and roslaunch -->
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>uav4pe_environments</exec_depend>
   <exec_depend>uav4pe_hardware</exec_depend>
   <exec_depend>uav4pe_mission_planner</exec_depend>
   <exec_depend>uav4pe_vision</exec_depend>
   <exec_depend>uav4pe_navigation</exec_depend>
+  <test_depend>python3-psutil</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

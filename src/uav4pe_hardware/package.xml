@@ -14,6 +14,7 @@
   <!-- pymavlink is not in Debian: requirements/runtime.txt pins it -->
   <exec_depend>python3-pymavlink</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -18,7 +18,6 @@
   <arg name="planning_period" default="10.0" doc="seconds of mission time between planner decisions"/>
   <arg name="first_decision" default="0.0" doc="mission time of the first planner decision"/>
   <arg name="planner" default="true" doc="start the mission planner (false: actions come from elsewhere)"/>
-  <arg name="planner_required" default="true" doc="end the launch if the planner dies"/>
   <arg name="end_with_mission" default="true" doc="end the launch when the mission ends (navigation required)"/>
   <arg name="vision" default="true" doc="the camera finds the target (target_detection vision); false: reaching the target cell finds it"/>
   <arg name="vision_rate" default="0" doc="camera frames per second of mission time the navigation waits for (lock-step); 0: none"/>
@@ -69,8 +68,10 @@
     <remap from="~vision/markers" to="uav4pe_vision/markers"/>
   </node>
 
+  <!-- Never required: if the planner dies the navigation and the vehicle side keep running; the navigation's
+       watchdog hovers, lands on the nearest safe cell and ends the mission (endReason planner_lost). -->
   <node if="$(arg planner)" pkg="uav4pe_mission_planner" type="mission_planner" name="uav4pe_mission_planner"
-        output="log" required="$(arg planner_required)">
+        output="log" required="false">
     <param name="conf" value="$(arg conf)"/>
     <param name="seed" value="$(arg seed)"/>
     <remap from="~state" to="uav4pe_navigation/state"/>

@@ -20,7 +20,6 @@
   <arg name="battery_model" default="draining" doc="emulator battery: draining (600 s endurance) or constant"/>
   <arg name="planner" default="true" doc="start the mission planner (false: actions come from elsewhere)"/>
   <arg name="end_with_mission" default="true" doc="end the launch when the mission ends (navigation required)"/>
-  <arg name="planner_required" default="true" doc="end the launch if the planner dies"/>
   <arg name="vision" default="true" doc="run the emulated camera and the vision node, and let the camera find the target (target_detection vision); false: reaching the target cell finds it"/>
   <arg name="camera_rate" default="2.5" doc="camera frames per second of sim time (every other navigation tick; uav4pe_vision.in_the_loop.DEFAULT_RATE_HZ, as the headless simulator)"/>
 
@@ -46,7 +45,6 @@
       <arg name="navigation" value="$(arg navigation)"/>
       <arg name="planning_period" value="$(arg planning_period)"/>
       <arg name="planner" value="$(arg planner)"/>
-      <arg name="planner_required" value="$(arg planner_required)"/>
       <arg name="end_with_mission" value="$(arg end_with_mission)"/>
       <arg name="vision" value="$(arg vision)"/>
       <!-- vision lock-step: each tick waits for the camera frame due then, so sim speed cannot outrun the camera -->

@@ -67,7 +67,7 @@ def test_settings_choose_the_executor():
     assert AS_RUN.command_timing.start_s > 0 and 0 < AS_RUN.command_timing.first_delay_s < 10
     with pytest.raises(ConfigError, match="execution must be one of published, as_run"):
         parse_navigation_config({"execution": "threads"}, "nav.yaml")
-    with pytest.raises(ConfigError, match="nav.yaml: command_timing: command_timing start_s"):
+    with pytest.raises(ConfigError, match=r"nav.yaml: command_timing.start_s = -1.0 is out of range \[0, 3600\]"):
         parse_navigation_config({"command_timing": {"start_s": -1.0}}, "nav.yaml")
 
 

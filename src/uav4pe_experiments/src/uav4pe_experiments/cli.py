@@ -11,7 +11,9 @@ Subcommands (``uav4pe-experiments <cmd> --help`` for the options):
   tests, like with like (same run length);
 * ``search``   Optuna search over rewards and discount, writing the best configuration as YAML.
 
-Errors in the input are reported as one line naming the file (and line or key) with exit status 2.
+Errors in the input are reported as one line naming the file (and line or key) with exit status 2, before
+anything is written: every ``--out`` is checked first (``uav4pe_environments.output_paths``), and files are written
+atomically, so a failed command leaves no half-written output.
 """
 from __future__ import annotations
 
@@ -22,7 +24,10 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
 
+from uav4pe_environments.output_paths import OutputPathError, check_output_file, check_output_folder
+
 from uav4pe_experiments import extract, paths
+from uav4pe_experiments.arguments import OneLineErrorParser, non_negative_int, positive_int, positive_seconds
 from uav4pe_experiments.errors import InputError
 
 EXIT_BAD_INPUT = 2
@@ -81,11 +86,13 @@ def cmd_run(args: argparse.Namespace) -> int:
                              'with it')
         manifest = campaign.load_manifest(Path(args.resume) if args.resume else Path(args.out))
         campaign.mode_spec(manifest.mode)
+        check_output_folder(manifest.root, '--resume')
         backend = make_backend(args.workers, args.scheduler)
     else:
         if not args.conf:
             raise UsageError('run: give --conf NAME|FILE ... (or all), or --resume')
         campaign.mode_spec(args.mode)
+        check_output_folder(args.out)
         backend = make_backend(args.workers, args.scheduler)  # before any folder is made: a bad address leaves none
         try:
             manifest = campaign.plan_campaign(Path(args.out), args.conf, args.maps, args.runs, args.mode,
@@ -95,18 +102,27 @@ def cmd_run(args: argparse.Namespace) -> int:
         except BaseException:
             backend.close(cancel=True)
             raise
-    print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
-          f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}, '
-          f'navigation {manifest.navigation}, vision {"on" if manifest.vision else "off"}', file=sys.stderr)
-    update, close = progress_printer(args.quiet, 'runs')
+
     try:
-        progress = campaign.run_campaign(manifest, backend, update)
-    except KeyboardInterrupt:
+        lock = campaign.CampaignLock(manifest.path).acquire()  # a second process on this campaign stops here
+    except BaseException:
+        backend.close(cancel=True)
+        raise
+    try:
+        print(f'campaign {manifest.path}: {len(manifest.confs)} configuration(s) x {len(manifest.maps)} map(s) x '
+              f'{manifest.runs} run(s) = {manifest.total_runs} runs, mode {manifest.mode}, seed {manifest.base_seed}, '
+              f'navigation {manifest.navigation}, vision {"on" if manifest.vision else "off"}', file=sys.stderr)
+        update, close = progress_printer(args.quiet, 'runs')
+        try:
+            progress = campaign.run_campaign(manifest, backend, update, lock=False)
+        except KeyboardInterrupt:
+            close()
+            _stderr(f'interrupted; results so far are kept. Continue with: uav4pe-experiments run --resume '
+                    f'{manifest.path}')
+            return 130
         close()
-        _stderr(f'interrupted; results so far are kept. Continue with: uav4pe-experiments run --resume '
-                f'{manifest.path}')
-        return 130
-    close()
+    finally:
+        lock.release()
     now_part = f'{progress.done} run now in {progress.elapsed_s:.1f} s'
     if progress.done and progress.elapsed_s > 0:
         now_part += f', {progress.done / progress.elapsed_s:.2f} runs/s'
@@ -127,6 +143,8 @@ def cmd_extract(args: argparse.Namespace) -> int:
         return _extract_legacy(args)
     if not args.data:
         raise UsageError('extract: give one or more data folders, or --legacy [ARCHIVE]')
+    if args.out:
+        check_output_file(args.out, allow_folder=True)
     records = []
     for folder in args.data:
         records.extend(extract.read_campaign_results(Path(folder)))
@@ -143,6 +161,7 @@ def _extract_legacy(args: argparse.Namespace) -> int:
     warnings: List[str] = []
     if not source.exists():
         raise UsageError(f'{source}: no such file or folder')
+    check_output_folder(args.out or '.')
     from tqdm import tqdm
     with tqdm(desc='navigation logs', unit=' logs', file=sys.stderr, disable=args.quiet, leave=False) as bar:
         records = extract.read_legacy_logs(source, warnings.append, on_log=lambda name: bar.update())
@@ -194,7 +213,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
     from uav4pe_experiments import navlog, replay
     logs = args.logs or [str(paths.legacy_archive())]
-    out = Path(args.out) if args.out else Path(f'replay-{_timestamp()}')
+    out = check_output_folder(args.out) if args.out else Path(f'replay-{_timestamp()}')
     navigation = args.navigation or 'navigation_as_run'
     from uav4pe_navigation.config import ConfigError, load_navigation_config
     try:
@@ -259,8 +278,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     inputs = args.inputs or [str(p) for p in paths.legacy_csvs()]
     if not inputs:
         raise UsageError('analyze: give one or more results CSVs (no 2022 CSVs found beside the workspace)')
+    out = check_output_folder(args.out) if args.out else Path(f'analysis-{_timestamp()}')
     data = _load_tables(inputs)
-    out = Path(args.out) if args.out else Path(f'analysis-{_timestamp()}')
     run_plots = _plot_runs(inputs, out / 'runs', args.quiet) if getattr(args, 'plots', False) else []
     path = report.analysis_report(data, inputs, out)
     stats = analyze.summary(data)
@@ -318,6 +337,7 @@ def _side_label(item: str) -> str:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     from uav4pe_experiments import analyze, compare
+    out = check_output_folder(args.out) if args.out else Path(f'comparison-{_timestamp()}')
     if args.labels and len(args.labels) != len(args.inputs):
         raise UsageError(f'compare: --labels gives {len(args.labels)} labels for {len(args.inputs)} inputs')
     sides = []
@@ -339,7 +359,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
         from uav4pe_experiments import campaign
         names = campaign.resolve_maps(args.maps)
         sides = [compare.Side(s.label, s.data[s.data['map'].isin(names)], s.sources) for s in sides]
-    out = Path(args.out) if args.out else Path(f'comparison-{_timestamp()}')
     path = compare.comparison_report(sides, out, by=args.by)
     print(f'report -> {path} and {path.with_suffix(".html")}')
     return 0
@@ -347,6 +366,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_notebook(args: argparse.Namespace) -> int:
     from uav4pe_experiments import notebook
+    check_output_file(args.out)
     notebook.run_notebook(args.inputs, args.out)
     print(f'{notebook.notebook_path()} executed -> {args.out}')
     return 0
@@ -355,7 +375,7 @@ def cmd_notebook(args: argparse.Namespace) -> int:
 # ------------------------------------------------------------------------------------------------ parser
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='uav4pe-experiments', description=__doc__.split('\n')[0])
+    parser = OneLineErrorParser(prog='uav4pe-experiments', description=__doc__.split('\n')[0])
     sub = parser.add_subparsers(dest='command', required=True)
 
     p = sub.add_parser('run', help='run configurations x maps x runs (local pool or Dask), resumable')
@@ -363,18 +383,20 @@ def build_parser() -> argparse.ArgumentParser:
                    "or 'all' (every shipped configuration)")
     p.add_argument('--maps', nargs='+', default=['all'], help="map names, .map files or 'all' (default: the four "
                    "published maps)")
-    p.add_argument('--runs', type=int, default=12, help='repetitions per configuration and map (default 12)')
+    p.add_argument('--runs', type=positive_int, default=12,
+                   help='repetitions per configuration and map (default 12)')
     p.add_argument('--mode', default='sim', help='sim (headless simulator, default), sim-vision (headless, camera '
                    'and vision detector in the loop: sim with --vision), ros-sim or emulation')
     p.add_argument('--vision', action='store_true', help='the camera and the vision detector find the target, in '
                    'any mode (default: reaching the target cell finds it); recorded in the manifest')
-    p.add_argument('--max-run-time', type=float, metavar='S',
+    p.add_argument('--max-run-time', type=positive_seconds, metavar='S',
                    help="seconds of mission time per run (default: each configuration's longest max_run_time_s)")
-    p.add_argument('--seed', type=int, default=0, help='base seed; run seeds derive from (seed, conf, map, run)')
+    p.add_argument('--seed', type=non_negative_int, default=0,
+                   help='base seed, >= 0; run seeds derive from (seed, conf, map, run)')
     p.add_argument('--navigation', metavar='PRESET|FILE',
                    help='navigation settings: a shipped preset (navigation, the default: the published behaviour; '
                         'navigation_as_run: the 2022 runs) or a YAML file; recorded in the manifest')
-    p.add_argument('--workers', type=int, help='local worker processes (default: the number of CPUs)')
+    p.add_argument('--workers', type=positive_int, help='local worker processes (default: the number of CPUs)')
     p.add_argument('--scheduler', metavar='tcp://HOST:PORT', help='run on this Dask distributed scheduler')
     p.add_argument('--out', default='data', help='data root (default ./data): <out>/<type>/<conf>/Exp-<time>/')
     p.add_argument('--resume', nargs='?', const='', metavar='MANIFEST',
@@ -452,8 +474,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (InputError, UsageError) as exc:
+    except (InputError, UsageError, OutputPathError) as exc:
         _stderr(f'uav4pe-experiments {args.command}: error: {exc}')
+        return EXIT_BAD_INPUT
+    except OSError as exc:  # a file or folder that went away or filled up while the command ran
+        where = exc.filename or ''
+        _stderr(f'uav4pe-experiments {args.command}: error: {where}{": " if where else ""}{exc.strerror or exc}')
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         _stderr(f'uav4pe-experiments {args.command}: interrupted')

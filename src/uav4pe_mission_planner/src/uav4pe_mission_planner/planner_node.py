@@ -21,7 +21,8 @@ Parameters
 Mission time: under sim time (the emulated modes) ROS time itself; on the wall clock (real mode) ROS time minus the
 navigation's mission_start, which the node takes from the first MissionState. Decisions stop after the
 configuration's nSteps. A configuration that does not load makes the node exit at once with the loader's message
-(the launch then stops, as the node is required).
+(the navigation loads the same configuration and stops the launch). The mode launch files do not require this node:
+when it dies the navigation's watchdog lands the UAV on a safe cell.
 """
 import math
 import sys

@@ -28,7 +28,13 @@ timeToFullExploration_s     time when the last cell was explored, or null
 unsafeEvents                safety-monitor violations (over a boundary cell, touchdown off a safe cell): always 0
 missionTime_s               simulated time when the run ended
 maxRunTime_s                the run-time limit
-endReason                   "explored_and_landed" or "max_run_time"
+endReason                   "explored_and_landed", "max_run_time", or "planner_lost" (no planner action for
+                            planner_timeout_periods periods: the failsafe landed the UAV on a safe cell and the
+                            mission ended; ROS modes)
+plannerLostAt_s             with "planner_lost": when the navigation found the planner silent, else null
+notFlownReason              null once a take-off completed; else why the UAV never flew ("offboard refused (mode
+                            stayed AUTO.LOITER) (12 failed take-off attempts)", "arming refused", "link lost",
+                            "the planner never commanded a flight ...", "battery too low to take off", ...)
 strategy                    exploration strategy variant ("paper" or "as_run")
 batteryModel                "draining" or "constant"
 navigationSettings          the navigation settings preset name or file
@@ -54,6 +60,21 @@ from uav4pe_environments import vocabulary
 from uav4pe_environments.vocabulary import N_ACTIONS
 
 SCHEMA_VERSION = 1
+
+
+def problems(record: Dict[str, Any]) -> List[str]:
+    """What makes a run not a success whatever it explored (empty for a mission that ran its course): the UAV
+    never flew, the planner was lost (the failsafe landed the UAV), or the safety monitor counted unsafe events.
+    Works on a result record (the result file's JSON object), so that the commands reading result files agree."""
+    found = []
+    if record.get("notFlownReason"):
+        found.append("the UAV never flew: " + record["notFlownReason"])
+    if record.get("endReason") == "planner_lost":
+        found.append("the planner was lost at %.1f s; the failsafe landed the UAV" % (record.get("plannerLostAt_s")
+                                                                                     or 0.0))
+    if record.get("unsafeEvents"):
+        found.append("%d unsafe event(s)" % record["unsafeEvents"])
+    return found
 
 
 def count_actions(sequence: List[int]) -> List[int]:
@@ -89,6 +110,8 @@ class MissionResult:
     navigationSettings: str
     decisionPeriod_s: float
     treeQueriesTotal: int = 0
+    plannerLostAt_s: Optional[float] = None
+    notFlownReason: Optional[str] = None
     eventLog: Optional[str] = None
     type: str = "simulation"
     timing: Dict[str, float] = dataclasses.field(default_factory=dict)
@@ -114,9 +137,15 @@ class MissionResult:
         for key in ("actionsToFullExploration", "fullyExplored", "flightTime_s", "pathLength_m", "lowestBattery",
                     "emergencyLandings", "timeToTarget_s", "timeToFullExploration_s", "unsafeEvents",
                     "missionTime_s", "maxRunTime_s", "endReason", "strategy", "batteryModel",
-                    "navigationSettings", "decisionPeriod_s", "treeQueriesTotal", "eventLog", "timing"):
+                    "navigationSettings", "decisionPeriod_s", "treeQueriesTotal", "plannerLostAt_s",
+                    "notFlownReason", "eventLog", "timing"):
             record[key] = data[key]
         return record
+
+    @property
+    def problems(self) -> List[str]:
+        """See :func:`problems`."""
+        return problems(self.to_record())
 
     def action_counts_text(self) -> str:
         """The action counts named as the paper names the actions (the vocabulary's ACTION_NAMES):
@@ -124,9 +153,10 @@ class MissionResult:
         return ", ".join("%s %d" % (name, count) for name, count in zip(vocabulary.ACTION_NAMES, self.actionsCount))
 
     def summary(self) -> str:
-        return ("%s on %s, seed %d: %s after %.1f s; target found %s, explored %.2f %%, %d take-offs, %d actions (%s); "
+        text = ("%s on %s, seed %d: %s after %.1f s; target found %s, explored %.2f %%, %d take-offs, %d actions (%s); "
                 "flight %.1f s, path %.1f m, lowest battery %.0f %%, emergency landings %d, unsafe events %d"
                 % (self.conf, self.map, self.seed, self.endReason, self.missionTime_s,
                    "yes" if self.targetFound else "no", self.exploredArea, self.takeoffsCount, self.actionsTotal,
                    self.action_counts_text(), self.flightTime_s, self.pathLength_m, 100 * self.lowestBattery,
                    self.emergencyLandings, self.unsafeEvents))
+        return text + "".join("; %s" % problem for problem in self.problems)

@@ -35,10 +35,11 @@ Parameters
   once the recorder records (rosbag starts when the clock is past 0), so the bag holds the mission from 0.2 s.
 Mission time is ROS time minus an origin (uav4pe_navigation.mission.MissionClock): 0 under sim time (the emulated
 modes' /clock starts with the mission), the first tick's stamp on the wall clock (real mode).
-The node exits when the map is explored and the UAV landed, or at the maximum run time, after writing the event
-log and the result; with ~end_launch it first ends its launch the way Ctrl-C does, so a normal end prints no
-"REQUIRED process has died" banner (the node stays required: a navigation that dies still ends the launch, loudly).
-Bad parameters stop it at once, named.
+The node exits when the map is explored and the UAV landed, at the maximum run time, or when the planner was lost
+and the failsafe landed the UAV, after writing the event log and the result; with ~end_launch it first ends its
+launch the way Ctrl-C does, so a normal end prints no "REQUIRED process has died" banner (the node stays required:
+a navigation that dies still ends the launch, loudly). Bad parameters (an ~out that cannot be written included)
+stop it at once, named, before anything flies.
 """
 import os
 import queue
@@ -55,6 +56,7 @@ from uav4pe_msgs.msg import (Action, MarkerDetectionArray, MissionState, Surface
 from uav4pe_msgs.msg import Map as MapMsg
 from visualization_msgs.msg import MarkerArray
 
+from uav4pe_environments.output_paths import check_output_folder
 from uav4pe_environments.schedule import Periodic
 from uav4pe_navigation import ros_conversions as conv
 from uav4pe_navigation.config import parse_navigation_config
@@ -238,6 +240,7 @@ def main(argv=None):
 
     out = str(param("out", "")) or os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")), "runs")
     try:
+        check_output_folder(out, "~out")   # before anything flies, not when the result is written at the end
         name = str(param("navigation", "navigation"))
         settings = param("settings", None)
         navigation = name if settings is None else parse_navigation_config(settings, rospy.resolve_name("~settings"))

@@ -28,6 +28,7 @@ from typing import Dict, List, Mapping, Sequence, Tuple
 
 import cv2
 import numpy as np
+import yaml
 
 from uav4pe_environments.camera import BOUNDARY, DANGEROUS, SAFE, UNEXPLORED, CameraConfig, DownwardCamera
 from uav4pe_vision.surface import HsvBox, SurfaceConfig, analysis_hsv
@@ -216,8 +217,6 @@ def main(argv=None) -> int:
         return 2
     print("source: %s" % ("images" if args.images else "emulator ground, seed %d, gains %s" % (args.seed, GAINS)))
     _print_class_table(frames, calibration, config)
-    import yaml
-
     section = yaml.safe_dump(calibration.surface_section(), default_flow_style=None, sort_keys=False)
     print("proposed boxes:\n" + section.rstrip())
     if calibration.problems:

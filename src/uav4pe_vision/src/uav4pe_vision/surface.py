@@ -30,6 +30,8 @@ from typing import Tuple
 import cv2
 import numpy as np
 
+from uav4pe_vision.image_codec import check_image
+
 
 class SurfaceType(enum.IntEnum):
     """Surface classes, numbered as the map cell codes (and the original vision node's surface_type Int8)."""
@@ -151,9 +153,7 @@ def roi_box(width_px: int, height_px: int, roi_fraction: float) -> Tuple[int, in
 def analysis_hsv(image_rgb: np.ndarray, analysis_width_px: int) -> np.ndarray:
     """The HSV image the classifier reads: `image_rgb` reduced by the integer factor that brings its width nearest
     to `analysis_width_px` (area averaging), then converted. The calibration measures the same image."""
-    if image_rgb.ndim != 3 or image_rgb.shape[2] != 3 or image_rgb.dtype != np.uint8:
-        raise ValueError("classify_surface: expected an rgb8 image (H, W, 3) uint8, got %s %r"
-                         % (image_rgb.dtype, image_rgb.shape))
+    check_image(image_rgb, "classify_surface")
     height, width = image_rgb.shape[:2]
     factor = max(1, min(int(round(width / float(analysis_width_px))), height))
     if factor > 1:
@@ -163,6 +163,7 @@ def analysis_hsv(image_rgb: np.ndarray, analysis_width_px: int) -> np.ndarray:
 
 def classify_surface(image_rgb: np.ndarray, config: SurfaceConfig = SurfaceConfig()) -> SurfaceObservation:
     """Classify the ground in an rgb8 image (height, width, 3)."""
+    check_image(image_rgb, "classify_surface")
     height, width = image_rgb.shape[:2]
     hsv = analysis_hsv(image_rgb, config.analysis_width_px)
     red = config.red.mask(hsv)
