@@ -99,5 +99,7 @@ def test_plain_roslaunch_stops_before_flying_on_an_out_that_cannot_be_written(tm
                           timeout=120, stdin=subprocess.DEVNULL)
     said = proc.stdout + proc.stderr
     assert "navigation: ~out %s: is a file, expected a folder" % afile in said, said[-2000:]
-    assert "REQUIRED process [uav4pe_navigation" in said and "takeoff" not in said
+    # roslaunch's summary lists the parameters (flight_goals/takeoff_delay_s among them): not a take-off
+    logged = "\n".join(line for line in said.splitlines() if not line.startswith(" * /"))
+    assert "REQUIRED process [uav4pe_navigation" in said and "takeoff" not in logged.lower()
     assert afile.read_text() == "x"

@@ -11,7 +11,3 @@ catkin_install_python(PROGRAMS scripts/uav4pe-sim scripts/uav4pe-experiments scr
 # The 2022 reference data (result CSVs, original configurations and maps, run lengths) and the analysis notebook:
 # package data, see paths.py and notebook.py.
 install(DIRECTORY data notebooks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-
-if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-endif()

@@ -1,4 +1,4 @@
-"""Interoperability with MAVProxy (in requirements-dev.txt), driven headless through its command prompt on stdin:
+"""Interoperability with MAVProxy (in the development profile, requirements/development.in), driven headless through its command prompt on stdin:
 it sees the PX4 heartbeat and names the modes, arms and disarms, fetches the parameters (its MAVLink FTP attempt is
 NAKed at once, so it falls back to PARAM_REQUEST_LIST without waiting for a timeout) and sets an INT32 and a
 REAL32 parameter. Every wait is on MAVProxy's output with a deadline."""

@@ -1,5 +1,5 @@
 """Interoperability with MAVSDK (mavsdk 4.x, the native binding: MAVSDK's C++ core in-process through ctypes; it
-is in requirements-dev.txt and installed by setup.sh). The flight follows the order of MAVSDK's own examples
+is in the development profile and installed by setup.sh). The flight follows the order of MAVSDK's own examples
 (takeoff_and_land, offboard_position_ned, goto): connect, wait for health_all_ok, arm, take off, set a position
 setpoint then start offboard at once, two setpoints, stop offboard, goto_location, land, wait for the disarm.
 Every wait is on a condition with a deadline."""

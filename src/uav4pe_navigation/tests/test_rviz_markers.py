@@ -49,4 +49,4 @@ def test_the_view_config_fits_the_map_and_shows_the_camera():
         assert view["Scale"] * up <= rviz_view.VIEW_PX[1] and view["Scale"] * across <= rviz_view.VIEW_PX[0]
         grid_display = next(d for d in config["Displays"] if d["Class"] == "rviz/Grid")
         assert grid_display["Plane Cell Count"] == max(grid.shape)
-        assert any(d["Class"] == "rviz/Image" and d["Image Topic"] == "/camera/image_raw" for d in config["Displays"])
+        assert any(d["Class"] == "rviz/Image" and d["Image Topic"] == rviz_view.CAMERA_TOPIC for d in config["Displays"])

@@ -5,7 +5,8 @@ The harnesses put the world origin of the ``map`` frame at the map's own start c
 column increase is -y; ``geometry.cell_to_world``), so a map whose start is not cell (8, 8), or that is not
 16x16, lies elsewhere around the origin. :func:`layout` says where everything is drawn (the navigation's rviz
 markers use it) and :func:`view_config` writes the shipped ``rviz/uav4pe.rviz`` with the grid, the camera centre
-and the zoom of that map, plus an Image display of the emulated camera (``/camera/image_raw``).
+and the zoom of that map, plus an Image display of the camera as the vision node annotates it
+(``uav4pe_vision/image``, relative: in the mission's namespace; in every mode, the real camera's too).
 
     python -m uav4pe_environments.rviz_view --map MAP [--write FILE]    # write the view, else start rviz on it
 
@@ -28,7 +29,7 @@ from uav4pe_environments.maps import GridMap, MapError, load_map
 
 #: the render area of the shipped window (1260 x 1000, less the left dock with the camera image), in pixels
 VIEW_PX = (880, 860)
-CAMERA_TOPIC = "/camera/image_raw"
+CAMERA_TOPIC = "uav4pe_vision/image"
 LEGEND_ROWS = 7          # the legend's entries (the navigation's ros_conversions.LEGEND)
 LEGEND_CHARS = 19        # its longest label, "target (once found)"
 STATUS_LINES = 2
