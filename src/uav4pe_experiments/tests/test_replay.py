@@ -126,3 +126,49 @@ def test_missing_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     assert cli.main(["replay", str(tmp_path / "nowhere"), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "nowhere: no such file or folder" in err[0] and not out.exists()
+
+
+def _profile(name, actions, explored, replayed=None, folder="sim/conf7.1/Exp-1", map_name="map-16A"):
+    return replay.LoggedProfile(name, ("simulation", folder, map_name), tuple(actions), tuple(explored),
+                                None if replayed is None else tuple(replayed))
+
+
+def test_2022_self_agreement_compares_only_what_the_shared_commands_decided():
+    E, I = int(Action.EXPLORE), int(Action.INSPECT)
+    shared = [E] * 5
+    # a and b: the same five commands then different ones; they differ by 2 cells at the start of their 7th
+    # command, which their shared commands did not decide, and agree within a cell before it
+    a = _profile("a", shared + [E, E], [0, 3, 6, 9, 12, 15, 18, 21], replayed=[0, 3, 6, 9, 12, 15, 18, 21])
+    b = _profile("b", shared + [I, I], [0, 3, 7, 9, 12, 16, 16, 16], replayed=[0, 3, 6, 9, 12, 18, 16, 16])
+    # c shares the five commands with a and b but is 2 cells from a at the third and 3 from b at the sixth
+    c = _profile("c", shared + [I, E], [0, 3, 8, 9, 12, 13, 13, 16])
+    # d: another map, never paired; e: the same folder and map but only four commands in common
+    d = _profile("d", shared + [E, E], [0, 9, 9, 9, 9, 9, 9, 9], map_name="map-16B")
+    e = _profile("e", [E, E, E, E, I, I, I], [0, 3, 6, 9, 12, 12, 12, 12])
+    rows = replay.self_agreement([a, b, c, d, e])
+    assert len(rows) == 1
+    row = rows[0]
+    assert row["type"] == "simulation" and row["shared_commands"] == "5-9"
+    assert row["pairs"] == 3 and row["pairs_within"] == 1            # a-b within; a-c and b-c are 2 cells apart
+    # the replays: a matches its log everywhere; b's is 2 cells off at the start of command 5 (shared-decided)
+    assert row["replay_prefixes"] == 4 and row["replay_within"] == 2  # a twice; b never (c has no replay)
+    assert row["pairs_within_pct"] == pytest.approx(33.3) and row["replay_within_pct"] == pytest.approx(50.0)
+
+
+def test_one_trajectory_can_match_only_runs_that_span_two_cells_at_every_command():
+    assert replay.best_single_match([[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 0, 0]]) == 3
+    assert replay.best_single_match([[0, 5], [0, 1], [3, 1], [3, 2]]) == 2
+    assert replay.best_single_match([[0, 0], [9, 9]]) == 1 and replay.best_single_match([]) == 0
+    # the windows are chosen jointly: the best window at the first command is not the one with most runs
+    runs = [[0, 0]] * 3 + [[2, 5]] * 2 + [[4, 5]] * 2   # [0, 2] keeps 5 runs, then 3; [2, 4] keeps 4, then 4
+    assert replay.best_single_match(runs) == 4
+
+
+def test_identical_command_groups_count_what_one_trajectory_and_the_replay_match():
+    E = int(Action.EXPLORE)
+    runs = [_profile("r%d" % n, [E] * 3, explored, replayed=[1, 2, 4, 6])
+            for n, explored in enumerate([[1, 2, 3, 5], [1, 3, 5, 7], [1, 2, 4, 6], [1, 4, 7, 9]])]
+    (group,) = replay.identical_command_groups(runs)
+    assert group["runs"] == 4 and group["commands"] == 3
+    assert group["one_trajectory_can_match"] == 3 and group["replay_matched"] == 3
+    assert replay.identical_command_groups(runs[:2]) == []   # fewer than three runs: not a group

@@ -251,6 +251,10 @@ def cmd_replay(args: argparse.Namespace) -> int:
         print(f'{"/".join(key)}: {counts["runs"]} runs, every command within one cell {counts["every_command_within"]}'
               f' ({counts["every_command_within_pct"]:.0f} %), final within one cell {counts["final_within"]} '
               f'({counts["final_within_pct"]:.0f} %)')
+    for row in summary.agreement():
+        ours = '' if row['replay_within_pct'] is None else f'; the replay matches {row["replay_within_pct"]:.1f} % of them'
+        print(f'{row["type"]}: 2022 against itself, {row["pairs"]} pairs sharing {row["shared_commands"]} commands, '
+              f'{row["pairs_within_pct"]:.1f} % within one cell at every shared command{ours}')
     print(f'{len(summary.comparisons)} runs replayed, {len(summary.skipped)} logs skipped; per-run comparisons and '
           f'the summary (summary.md, summary.json) in {out}')
     return EXIT_BAD_INPUT if summary.skipped else 0

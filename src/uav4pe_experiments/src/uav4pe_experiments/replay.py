@@ -21,6 +21,14 @@ steps (take-off, each move, each reached cell, landing, ... ``navlog.STEP_EVENTS
   period) is used.
 * **the end.** Each run was killed at its maxRunTime, 0 to 10 s after its last command: our run's last segment is
   cut after as many steps as the log's (when our navigation makes fewer, at the run's end).
+
+How closely 2022 repeats itself bounds how closely any replay can match it. :func:`self_agreement` measures it
+from the logs alone: two runs of one experiment folder and map that received the same first K commands were
+driven identically up to command K, so they differ there only by the 2022 simulation's own variability (ROS
+timing, the emulator's state); the summary gives, per range of K, the share of such pairs whose explored cells
+stay within the tolerance of each other at every shared command, beside the share of the same run prefixes that
+our replay matches. :func:`best_single_match` gives, for runs that received identical commands throughout, how
+many of them a single trajectory (any replay) could match at every command.
 """
 from __future__ import annotations
 
@@ -41,6 +49,8 @@ DECISION_PERIOD_S = 10.0  # the 2022 planner's period (original-framework.md 1.3
 TOLERANCE_CELLS = 1
 STEP_KINDS = frozenset(STEP_EVENTS.values())
 MIN_FIRST_GAP_S = 0.1
+MIN_SHARED_COMMANDS = 5                                      # shorter shared prefixes are not counted
+SHARED_BINS: Tuple[Tuple[int, Optional[int]], ...] = ((5, 10), (10, 20), (20, 40), (40, None))
 
 
 class ReplayPolicy:
@@ -256,6 +266,135 @@ def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
     return compare(run, result.events, gap, from_log)
 
 
+@dataclasses.dataclass(frozen=True)
+class LoggedProfile:
+    """What :func:`self_agreement` needs of one logged run (and, once replayed, of our run)."""
+
+    name: str
+    group: Tuple[str, str, str]         # (type, experiment folder, map)
+    actions: Tuple[int, ...]
+    explored: Tuple[int, ...]           # explored cells when each command's handling started, then at the end
+    replayed: Optional[Tuple[int, ...]] = None   # the same, from our replay (RunComparison.explored_replayed)
+
+    @classmethod
+    def of(cls, run: LoggedRun) -> "LoggedProfile":
+        return cls(run.source, (run.place[0], experiment_folder(run.source), run.map_name), tuple(run.actions),
+                   tuple(c.explored_before for c in run.commands) + (run.explored_final,))
+
+
+def _shared_indices(a: LoggedProfile, b: LoggedProfile) -> Tuple[int, List[int]]:
+    """(K, the explored-list indices both runs owe to their first K common commands): the start of each shared
+    command, the start of command K when both have one, and the end when the whole sequences are equal."""
+    k = 0
+    for x, y in zip(a.actions, b.actions):
+        if x != y:
+            break
+        k += 1
+    if a.actions == b.actions:
+        return k, list(range(len(a.explored)))
+    both_go_on = k < len(a.actions) and k < len(b.actions)
+    return k, list(range(k + 1 if both_go_on else k))
+
+
+def _within(x: Sequence[int], y: Sequence[int], indices: Sequence[int], tolerance: int) -> bool:
+    return all(abs(x[i] - y[i]) <= tolerance for i in indices)
+
+
+def _bin_label(low: int, high: Optional[int]) -> str:
+    return "%d-%d" % (low, high - 1) if high is not None else "%d+" % low
+
+
+def self_agreement(profiles: Sequence[LoggedProfile], tolerance: int = TOLERANCE_CELLS,
+                   bins: Sequence[Tuple[int, Optional[int]]] = SHARED_BINS) -> List[Dict[str, Any]]:
+    """2022 against itself, per run type and range of shared commands K (see the module docstring).
+
+    For every pair of runs of one (type, folder, map) whose first K >= ``bins[0][0]`` commands are equal: whether
+    their explored cells stay within ``tolerance`` of each other at every shared command (``pairs_within``), and,
+    for both runs of the pair when they were replayed, whether our replay stays within ``tolerance`` of the log at
+    the same commands (``replay_prefixes``, ``replay_within``)."""
+    groups: Dict[Tuple[str, str, str], List[LoggedProfile]] = collections.defaultdict(list)
+    for profile in profiles:
+        groups[profile.group].append(profile)
+    rows: Dict[Tuple[str, int], Dict[str, Any]] = {}
+    for (kind, _, _), members in sorted(groups.items()):
+        for i, a in enumerate(members):
+            for b in members[i + 1:]:
+                k, indices = _shared_indices(a, b)
+                where = next((n for n, (low, high) in enumerate(bins)
+                              if k >= low and (high is None or k < high)), None)
+                if where is None or not indices:
+                    continue
+                row = rows.setdefault((kind, where), {
+                    "type": kind, "shared_commands": _bin_label(*bins[where]), "pairs": 0, "pairs_within": 0,
+                    "replay_prefixes": 0, "replay_within": 0})
+                row["pairs"] += 1
+                row["pairs_within"] += _within(a.explored, b.explored, indices, tolerance)
+                for p in (a, b):
+                    if p.replayed is not None:
+                        row["replay_prefixes"] += 1
+                        row["replay_within"] += _within(p.explored, p.replayed, indices, tolerance)
+    out = []
+    for key in sorted(rows):
+        row = rows[key]
+        row["pairs_within_pct"] = round(100.0 * row["pairs_within"] / row["pairs"], 1)
+        row["replay_within_pct"] = (round(100.0 * row["replay_within"] / row["replay_prefixes"], 1)
+                                    if row["replay_prefixes"] else None)
+        out.append(row)
+    return out
+
+
+def best_single_match(explored: Sequence[Sequence[int]], tolerance: int = TOLERANCE_CELLS) -> int:
+    """The most runs (explored cells at each command, runs given identical commands) that one trajectory can
+    stay within ``tolerance`` cells of at every command: the largest subset whose values span at most
+    2 x ``tolerance`` at every command (an exact search over the windows, memoised on the runs still kept)."""
+    runs = [tuple(e) for e in explored]
+    if not runs:
+        return 0
+    n_points = min(len(e) for e in runs)
+    best = [0]
+    memo: Dict[Tuple[int, frozenset], int] = {}
+
+    def search(point: int, kept: frozenset) -> int:
+        if len(kept) <= best[0]:
+            return 0
+        if point == n_points:
+            best[0] = max(best[0], len(kept))
+            return len(kept)
+        key = (point, kept)
+        if key in memo:
+            return memo[key]
+        values = sorted({runs[r][point] for r in kept})
+        result = 0
+        for low in values:   # every maximal window [low, low + 2 tolerance] starts at a value
+            inside = frozenset(r for r in kept if low <= runs[r][point] <= low + 2 * tolerance)
+            result = max(result, search(point + 1, inside))
+        memo[key] = result
+        return result
+
+    search(0, frozenset(range(len(runs))))
+    return best[0]
+
+
+def identical_command_groups(profiles: Sequence[LoggedProfile], tolerance: int = TOLERANCE_CELLS,
+                             min_runs: int = 3) -> List[Dict[str, Any]]:
+    """Per (type, folder, map) and command sequence received by at least ``min_runs`` runs: how many runs, how
+    many one trajectory could match at every command (:func:`best_single_match`) and how many our replay did."""
+    groups: Dict[Tuple[Tuple[str, str, str], Tuple[int, ...]], List[LoggedProfile]] = collections.defaultdict(list)
+    for profile in profiles:
+        groups[(profile.group, profile.actions)].append(profile)
+    out = []
+    for (group, _), members in sorted(groups.items()):
+        if len(members) < min_runs:
+            continue
+        everywhere = range(len(members[0].explored))
+        out.append({"type": group[0], "folder": group[1], "map": group[2], "commands": len(members[0].actions),
+                    "runs": len(members), "one_trajectory_can_match": best_single_match(
+                        [m.explored for m in members], tolerance),
+                    "replay_matched": sum(m.replayed is not None and _within(m.explored, m.replayed, everywhere,
+                                                                            tolerance) for m in members)})
+    return out
+
+
 def run_name(run: LoggedRun) -> str:
     """The run's path in the original tree (``<type>/<conf>/<Exp-...>/<map>/<log>``, without ``.txt``), or the
     log's file name."""
@@ -274,6 +413,13 @@ class ReplaySummary:
 
     comparisons: List[Dict[str, Any]] = dataclasses.field(default_factory=list)  # RunComparison.to_record()s
     skipped: List[str] = dataclasses.field(default_factory=list)                  # one line per skipped log
+    profiles: List[LoggedProfile] = dataclasses.field(default_factory=list)       # for the 2022 self-agreement
+
+    def agreement(self) -> List[Dict[str, Any]]:
+        return self_agreement(self.profiles)
+
+    def identical_groups(self) -> List[Dict[str, Any]]:
+        return identical_command_groups(self.profiles)
 
     def add(self, comparison: RunComparison) -> None:
         record = comparison.to_record()
@@ -295,7 +441,9 @@ class ReplaySummary:
                            "by_type_conf": [dict(zip(("type", "conf"), k), **v)
                                             for k, v in self.groups(("type", "conf"))],
                            "by_type_conf_map": [dict(zip(("type", "conf", "map"), k), **v)
-                                                for k, v in self.groups(("type", "conf", "map"))]},
+                                                for k, v in self.groups(("type", "conf", "map"))],
+                           "self_agreement_2022": self.agreement(),
+                           "identical_command_groups": self.identical_groups()},
                           indent=1) + "\n"
 
     def to_markdown(self) -> str:
@@ -312,9 +460,41 @@ class ReplaySummary:
                     " | ".join(key), c["runs"], c["every_command_within"], c["every_command_within_pct"],
                     c["final_within"], c["final_within_pct"], c["takeoffs_equal"], c["landings_equal"]))
             lines.append("")
+        lines += self._agreement_markdown()
         if self.skipped:
             lines += ["## Skipped logs", ""] + ["- %s" % message for message in self.skipped] + [""]
         return "\n".join(lines) + "\n"
+
+
+    def _agreement_markdown(self) -> List[str]:
+        rows, groups = self.agreement(), self.identical_groups()
+        if not rows and not groups:
+            return []
+        lines = ["## How closely 2022 repeats itself", "",
+                 "Pairs of runs of one experiment folder and map that received the same first K commands: the share "
+                 "whose explored cells stay within %d cell of each other at every shared command, beside the share "
+                 "of the same run prefixes (both runs of each pair) that the replay matches within %d cell of its "
+                 "log." % (TOLERANCE_CELLS, TOLERANCE_CELLS), "",
+                 "| type | shared commands K | pairs | 2022 pairs within | run prefixes | replay within |",
+                 "|---|---|---:|---:|---:|---:|"]
+        for r in rows:
+            lines.append("| %s | %s | %d | %d (%.1f %%) | %d | %s |" % (
+                r["type"], r["shared_commands"], r["pairs"], r["pairs_within"], r["pairs_within_pct"],
+                r["replay_prefixes"], "-" if r["replay_within_pct"] is None
+                else "%d (%.1f %%)" % (r["replay_within"], r["replay_within_pct"])))
+        lines.append("")
+        if groups:
+            lines += ["Runs of one folder and map that received identical commands throughout: how many a single "
+                      "trajectory (any replay) could match within %d cell at every command, and how many the replay "
+                      "does." % TOLERANCE_CELLS, "",
+                      "| type | folder | map | commands | runs | one trajectory can match | replay matches |",
+                      "|---|---|---|---:|---:|---:|---:|"]
+            for g in groups:
+                lines.append("| %s | %s | %s | %d | %d | %d | %d |" % (
+                    g["type"], g["folder"].rsplit("/", 1)[-1], g["map"], g["commands"], g["runs"],
+                    g["one_trajectory_can_match"], g["replay_matched"]))
+            lines.append("")
+        return lines
 
 
 def _counts(records: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
@@ -350,6 +530,7 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
     nav_config = _navigation_config(navigation)
     summary = ReplaySummary()
     gaps: Dict[str, List[float]] = {}
+    profiles: Dict[str, LoggedProfile] = {}
     bad = set()
     for name, read in sources:
         try:
@@ -362,6 +543,7 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
         gap = estimate_first_gap(run, nav_config)
         if gap is not None:
             gaps.setdefault(experiment_folder(run.source), []).append(gap)
+        profiles[name] = LoggedProfile.of(run)
         on_read(name)
     medians = {folder: statistics.median(values) for folder, values in gaps.items()}
     used = set()
@@ -371,6 +553,8 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
         run = parse_log_text(read(), name)
         comparison = replay_run(run, nav_config, medians.get(experiment_folder(run.source), DECISION_PERIOD_S))
         summary.add(comparison)
+        if name in profiles:
+            profiles[name] = dataclasses.replace(profiles[name], replayed=tuple(comparison.explored_replayed))
         if out_dir is not None:
             relative = run_name(run)
             if relative in used:  # two logs of the same name outside the original tree
@@ -379,6 +563,7 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
             write_text(Path(out_dir) / "runs" / (relative + ".json"),
                        json.dumps(comparison.to_record(), indent=1) + "\n")
         on_run(comparison)
+    summary.profiles = list(profiles.values())
     if out_dir is not None:
         write_text(Path(out_dir) / "summary.json", summary.to_json())
         write_text(Path(out_dir) / "summary.md", summary.to_markdown())
