@@ -59,6 +59,10 @@ def sample_replay(tmp_path_factory):
     return out
 
 
+def _records(out):
+    return {str(p.relative_to(out / "runs")): json.loads(p.read_text()) for p in (out / "runs").rglob("*.json")}
+
+
 def test_the_sample_simulation_runs_match_their_logs_command_by_command(sample_replay):
     summary = json.loads((sample_replay / "summary.json").read_text())
     assert summary["skipped"] == 0 and summary["runs"] == 8
@@ -66,22 +70,61 @@ def test_the_sample_simulation_runs_match_their_logs_command_by_command(sample_r
     assert set(by_type) == {"simulation", "emulation"} and by_type["emulation"]["runs"] == 2
     simulation = by_type["simulation"]
     assert simulation["runs"] == 6
-    assert simulation["every_command_within"] == simulation["final_within"] == 6
+    # the first command's lead fitted per run (commands 1 to 8): five runs stay within a cell at every command,
+    # the conf8 run is 2 cells off at one held-out command; all six end within a cell
+    assert simulation["every_command_within"] == simulation["after_fit_within"] == 5
+    assert simulation["final_within"] == 6
     assert simulation["takeoffs_equal"] == simulation["landings_equal"] == 6
     assert {row["conf"] for row in summary["by_type_conf"] if row["type"] == "simulation"} == \
         {"conf0", "conf1", "conf7.1", "conf8", "conf12"}
     logs = sorted(p.relative_to(SAMPLE) for p in SAMPLE.rglob("*.txt.gz"))
+    records = _records(sample_replay)
     for log in logs:
-        record = json.loads((sample_replay / "runs" / (str(log)[:-len(".txt.gz")] + ".json")).read_text())
+        record = records[str(log)[:-len(".txt.gz")] + ".json"]
         assert record["commands"] == len(record["explored_cells_at_each_command"]["2022"]) - 1
         if record["type"] == "simulation":
-            assert record["every_command_within_one_cell"] and record["max_gap_cells"] <= 1
-    conf12 = [json.loads(p.read_text()) for p in (sample_replay / "runs" / "simulation" / "conf12").rglob("*.json")]
+            assert record["fitted_commands"] == min(replay.FIT_COMMANDS, record["commands"] - 1)
+            assert record["first_gap_from_log"]
+            if record["conf"] == "conf8":
+                assert not record["every_command_within_one_cell"] and record["max_gap_cells"] == 2
+                assert record["first_gap_command"] > replay.FIT_COMMANDS
+            else:
+                assert record["every_command_within_one_cell"] and record["max_gap_cells"] <= 1
+    assert "| simulation | conf7.1 | map-16A | 1 | 1 (100 %) | 1 (100 %) | 1 (100 %) | 1 | 1 |" in \
+        (sample_replay / "summary.md").read_text()
+
+
+def test_the_earlier_first_gap_estimate_is_kept_as_an_option(tmp_path, sample_replay):
+    assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--first-gap", "estimate"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    simulation = next(row for row in summary["by_type"] if row["type"] == "simulation")
+    assert simulation["every_command_within"] == simulation["final_within"] == 6
+    conf12 = [json.loads(p.read_text()) for p in (tmp_path / "runs" / "simulation" / "conf12").rglob("*.json")]
     # one conf12 log starts with Explore and tells the first command's gap; the other takes the folder's median
     assert sorted(r["first_gap_from_log"] for r in conf12) == [False, True]
     assert len({r["first_command_gap_s"] for r in conf12}) == 1
-    assert "| simulation | conf7.1 | map-16A | 1 | 1 (100 %) | 1 (100 %) | 1 | 1 |" in \
-        (sample_replay / "summary.md").read_text()
+    assert all(r["fitted_commands"] == 0 for r in _records(tmp_path).values())
+
+
+def test_the_fitted_lead_is_the_best_the_scan_finds_and_inside_what_the_first_segment_allows():
+    nav = load_navigation_config("navigation_as_run")
+    for log in ("simulation/conf0", "simulation/conf12"):
+        for path in sorted((SAMPLE / log).rglob("*.txt.gz")):
+            run = navlog.read_log(path)
+            low, high = replay._probe_interval(run, nav)
+            gap, score = replay.fit_first_gap(run, nav)
+            assert low <= gap <= high and score == replay.fit_score(run, gap, nav)[:2]
+            if run.commands[0].action != Action.EXPLORE:
+                assert (low, high) == (replay.MIN_FIRST_GAP_S, replay.DECISION_PERIOD_S)
+            estimate = replay.estimate_first_gap(run, nav)
+            for other in [low, high] + ([estimate] if estimate is not None else []):
+                assert score <= replay.fit_score(run, other, nav)[:2]
+
+
+def test_workers_give_the_same_comparisons(tmp_path, sample_replay):
+    assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--workers", "2"]) == 0
+    assert _records(tmp_path) == _records(sample_replay)
+    assert (tmp_path / "summary.json").read_text() == (sample_replay / "summary.json").read_text()
 
 
 def test_a_divergence_names_the_command_and_what_each_side_did():

@@ -246,11 +246,15 @@ def cmd_replay(args: argparse.Namespace) -> int:
                            file=sys.stderr)
         summary = replay.replay_logs(first_pass(), out, navigation, on_skip=lambda line: tqdm.write(
             f'skipped: {line}', file=sys.stderr), on_run=on_run, on_read=lambda name: reading.update(),
-            sources_again=sources)
+            sources_again=sources, first_gap=args.first_gap, workers=args.workers)
     for key, counts in summary.groups(('type',)) + summary.groups(('type', 'conf')):
         print(f'{"/".join(key)}: {counts["runs"]} runs, every command within one cell {counts["every_command_within"]}'
               f' ({counts["every_command_within_pct"]:.0f} %), final within one cell {counts["final_within"]} '
               f'({counts["final_within_pct"]:.0f} %)')
+    if args.first_gap == 'fit':
+        for key, counts in summary.groups(('type',)):
+            print(f'{key[0]}: after the fitted commands (1 to {replay.FIT_COMMANDS}) within one cell at every command '
+                  f'{counts["after_fit_within"]} ({counts["after_fit_within_pct"]:.0f} %)')
     for row in summary.agreement():
         ours = '' if row['replay_within_pct'] is None else f'; the replay matches {row["replay_within_pct"]:.1f} % of them'
         print(f'{row["type"]}: 2022 against itself, {row["pairs"]} pairs sharing {row["shared_commands"]} commands, '
@@ -430,6 +434,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help='navigation settings to replay with (default navigation_as_run, the 2022 behaviour)')
     p.add_argument('--out', help='output folder (default replay-<time stamp>): runs/<...>.json per run, summary.md '
                                  'and summary.json')
+    p.add_argument('--first-gap', choices=('fit', 'estimate'), default='fit',
+                   help="the first command's lead over the second, which the logs do not time: 'fit' (default) "
+                        "per run, the lead whose replay is closest to the log's explored cells at the next 8 "
+                        "commands; 'estimate' from the first command's steps alone (else the folder's median)")
+    p.add_argument('--workers', type=positive_int, default=1, help='worker processes (default 1)')
     p.add_argument('--verbose', action='store_true', help='one line per replayed run')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
     p.set_defaults(func=cmd_replay)

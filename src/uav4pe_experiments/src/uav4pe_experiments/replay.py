@@ -14,11 +14,15 @@ The 2022 logs have no times, so two instants are taken from where the log places
 steps (take-off, each move, each reached cell, landing, ... ``navlog.STEP_EVENTS``):
 
 * **the first command's lead.** In most 2022 batches the second command came less than a period after the
-  first (the planner's first search was slow, the next ones kept its 10 s grid): after the first command, the log
-  shows as many steps as our navigation makes in that time. When the first command is Explore, the replay runs it
-  alone (a probe) and puts the second command halfway between the probe's step the log reached and the next one;
-  for any other first command the log does not tell, and the median of the folder's estimates (else a full
-  period) is used.
+  first (the planner's first search was slow, the next ones kept its 10 s grid), and the lead varied from run to
+  run. It sets the phase of every later command against the navigation's steps, so it is fitted per run
+  (``first_gap="fit"``, the default, :func:`fit_first_gap`): of the leads that put the second command where the
+  log does among the first command's steps (for a first Explore, between the steps of a probe that runs it alone;
+  for any other first command, any lead), every 0.25 s, the middle one of those whose replay is closest to the
+  log's explored cells at the next ``FIT_COMMANDS`` commands. Commands 1 to ``FIT_COMMANDS`` are thus fitted; the
+  summary also counts each run's held-out part (the later commands and the end, ``after_fit_within``). The earlier
+  rule (``first_gap="estimate"``): halfway between the probe's step the log reached and the next one, and for a
+  first command other than Explore the median of the folder's estimates (else a full period).
 * **the end.** Each run was killed at its maxRunTime, 0 to 10 s after its last command: our run's last segment is
   cut after as many steps as the log's (when our navigation makes fewer, at the run's end).
 
@@ -49,6 +53,8 @@ DECISION_PERIOD_S = 10.0  # the 2022 planner's period (original-framework.md 1.3
 TOLERANCE_CELLS = 1
 STEP_KINDS = frozenset(STEP_EVENTS.values())
 MIN_FIRST_GAP_S = 0.1
+FIT_COMMANDS = 8   # the commands after the first whose starts fit the first command's lead (see fit_first_gap)
+FIT_STEP_S = 0.25
 MIN_SHARED_COMMANDS = 5                                      # shorter shared prefixes are not counted
 SHARED_BINS: Tuple[Tuple[int, Optional[int]], ...] = ((5, 10), (10, 20), (20, 40), (40, None))
 
@@ -160,6 +166,13 @@ class RunComparison:
     replayed_landings: int
     explored_logged: List[int]
     explored_replayed: List[int]
+    fitted_commands: int = 0           # commands 1..this fitted the first command's lead (fit_first_gap)
+
+    @property
+    def after_fit_within(self) -> bool:
+        """Within the tolerance at every command after the fitted ones, and at the end (the held-out part)."""
+        return all(abs(a - b) <= TOLERANCE_CELLS for a, b in
+                   zip(self.explored_logged[self.fitted_commands + 1:], self.explored_replayed[self.fitted_commands + 1:]))
 
     @property
     def every_command_within(self) -> bool:
@@ -176,6 +189,8 @@ class RunComparison:
                   "map": self.map_name, "commands": self.commands,
                   "first_command_gap_s": round(self.first_gap_s, 2), "first_gap_from_log": self.first_gap_from_log,
                   "every_command_within_one_cell": self.every_command_within,
+                  "fitted_commands": self.fitted_commands,
+                  "after_fit_within_one_cell": self.after_fit_within,
                   "final_within_one_cell": self.final_within,
                   "explored_final_pct": {"2022": round(self.logged_final * pct, 2),
                                          "replay": round(self.replayed_final * pct, 2)},
@@ -211,7 +226,7 @@ def _first_divergence(logged: Sequence[Segment], ours: Sequence[Segment]) -> Opt
 
 
 def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float = DECISION_PERIOD_S,
-            first_gap_from_log: bool = False) -> RunComparison:
+            first_gap_from_log: bool = False, fitted_commands: int = 0) -> RunComparison:
     logged = logged_segments(run)
     ours, ours_final = segments_from_events(events, last_steps=logged[-1].steps)
     n = len(logged)
@@ -224,7 +239,7 @@ def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float
         run.source, run.map_name, run.place, n, run.explorable, first_gap_s, first_gap_from_log, run.explored_final,
         ours_final, max(gaps), first_gap, _first_divergence(logged, ours),
         sum(s.takeoffs for s in logged), sum(s.takeoffs for s in ours), sum(s.landings for s in logged),
-        sum(s.landings for s in ours), explored_logged, explored_ours)
+        sum(s.landings for s in ours), explored_logged, explored_ours, fitted_commands)
 
 
 def _navigation_config(navigation: Any):
@@ -253,17 +268,79 @@ def estimate_first_gap(run: LoggedRun, navigation: Any = "navigation_as_run") ->
     return min(DECISION_PERIOD_S, max(MIN_FIRST_GAP_S, 0.5 * (before + after)))
 
 
-def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
-               default_first_gap_s: float = DECISION_PERIOD_S) -> RunComparison:
-    """Replay one logged run and compare it with its log."""
+def _probe_interval(run: LoggedRun, nav_config) -> Tuple[float, float]:
+    """The first command's lead over the second that puts the second where the log does among the steps of a
+    first Explore (between the probe's steps n and n + 1); any lead for another first command."""
+    if run.commands[0].action != Action.EXPLORE:
+        return MIN_FIRST_GAP_S, DECISION_PERIOD_S
+    probe = _run(run, run.actions[:1], nav_config, 0.0, DECISION_PERIOD_S)
+    times = [e["t"] for e in probe.events if e["event"] in STEP_KINDS]
+    n = len(run.commands[0].steps)
+    before = times[n - 1] if 0 < n <= len(times) else 0.0
+    after = times[n] if n < len(times) else DECISION_PERIOD_S
+    return max(MIN_FIRST_GAP_S, before), max(MIN_FIRST_GAP_S, min(DECISION_PERIOD_S, after))
+
+
+def fit_score(run: LoggedRun, gap_s: float, navigation: Any = "navigation_as_run",
+              commands: int = FIT_COMMANDS) -> Tuple[int, int, int]:
+    """How far our replay with the first command ``gap_s`` ahead of the second is from the log over commands
+    1..``commands`` (the first ones after the lead): (the commands whose start finds explored cells more than the
+    tolerance off, the cells beyond the tolerance summed, the navigation steps before each command off, summed).
+    A command our replay did not start in time counts as off by all the log's cells and steps so far, and one."""
     nav_config = _navigation_config(navigation)
-    gap = estimate_first_gap(run, nav_config)
-    from_log = gap is not None
-    if gap is None:
-        gap = default_first_gap_s
+    m = min(commands, len(run.commands) - 1)
+    result = _run(run, run.actions[:m + 1], nav_config, DECISION_PERIOD_S - gap_s, (m + 0.5) * DECISION_PERIOD_S)
+    ours, _ = segments_from_events(result.events)
+    misses = excess = steps = 0
+    for k in range(1, m + 1):
+        logged_steps = sum(len(c.steps) for c in run.commands[:k])
+        logged_cells = run.commands[k].explored_before
+        if k < len(ours):
+            gap = abs(ours[k].explored_before - logged_cells)
+            steps += abs(logged_steps - sum(segment.steps for segment in ours[:k]))
+        else:
+            gap, steps = logged_cells + TOLERANCE_CELLS + 1, steps + logged_steps + 1
+        if gap > TOLERANCE_CELLS:
+            misses += 1
+            excess += gap - TOLERANCE_CELLS
+    return misses, excess, steps
+
+
+def fit_first_gap(run: LoggedRun, navigation: Any = "navigation_as_run") -> Tuple[float, Tuple[int, int]]:
+    """(the first command's lead over the second, its misses and excess cells of :func:`fit_score`): of the leads
+    that the first segment allows (:func:`_probe_interval`), every ``FIT_STEP_S``, the middle one of those whose
+    replay is closest to the log's explored cells over the next ``FIT_COMMANDS`` commands."""
+    nav_config = _navigation_config(navigation)
+    if len(run.commands) < 2:
+        return DECISION_PERIOD_S, (0, 0)
+    low, high = _probe_interval(run, nav_config)
+    n = max(1, int(round((high - low) / FIT_STEP_S)))
+    scores = {round(low + (high - low) * (i + 0.5) / n, 3): None for i in range(n)}
+    for g in scores:
+        scores[g] = fit_score(run, g, nav_config)[:2]   # the steps are too rough to choose between equal cells
+    best = min(scores.values())
+    winners = sorted(g for g, v in scores.items() if v == best)
+    return winners[len(winners) // 2], best
+
+
+def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
+               default_first_gap_s: float = DECISION_PERIOD_S, first_gap: str = "fit") -> RunComparison:
+    """Replay one logged run and compare it with its log. ``first_gap``: "fit" (:func:`fit_first_gap`) or
+    "estimate" (:func:`estimate_first_gap`, else ``default_first_gap_s``)."""
+    nav_config = _navigation_config(navigation)
+    if first_gap == "fit":
+        gap, _ = fit_first_gap(run, nav_config)
+        from_log = len(run.commands) > 1
+    elif first_gap == "estimate":
+        estimate = estimate_first_gap(run, nav_config)
+        from_log = estimate is not None
+        gap = estimate if estimate is not None else default_first_gap_s
+    else:
+        raise ValueError("first_gap must be 'fit' or 'estimate', not %r" % (first_gap,))
     lead = DECISION_PERIOD_S - gap  # the first command this much after t = 0, the second at one period
     result = _run(run, run.actions, nav_config, lead, len(run.actions) * DECISION_PERIOD_S)
-    return compare(run, result.events, gap, from_log)
+    fitted = min(FIT_COMMANDS, len(run.commands) - 1) if first_gap == "fit" else 0
+    return compare(run, result.events, gap, from_log, fitted)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -425,6 +502,7 @@ class ReplaySummary:
         record = comparison.to_record()
         self.comparisons.append({k: record[k] for k in ("source", "type", "conf", "map", "commands",
                                                          "every_command_within_one_cell", "final_within_one_cell",
+                                                         "after_fit_within_one_cell",
                                                          "explored_final_pct", "takeoffs", "landings")})
 
     def groups(self, keys: Sequence[str]) -> List[Tuple[Tuple[str, ...], Dict[str, Any]]]:
@@ -450,14 +528,16 @@ class ReplaySummary:
         lines = ["# Replay of the 2022 runs", "",
                  "Runs replayed: %d; logs skipped: %d. A run matches *every command* when the replay's explored "
                  "cells are within %d cell of the log's when every command's handling started and at the end; "
-                 "*final* when they are at the end." % (len(self.comparisons), len(self.skipped), TOLERANCE_CELLS),
-                 ""]
+                 "*final* when they are at the end; *after the fit* at every command after those that fitted the "
+                 "first command's lead (commands 1 to %d, see fit_first_gap) and at the end: the held-out part."
+                 % (len(self.comparisons), len(self.skipped), TOLERANCE_CELLS, FIT_COMMANDS), ""]
         for keys in (("type",), ("type", "conf"), ("type", "conf", "map")):
-            lines += ["| %s | runs | every command | final | take-offs equal | landings equal |" % " | ".join(keys),
-                      "|%s---:|---:|---:|---:|---:|" % ("---|" * len(keys))]
+            lines += ["| %s | runs | every command | after the fit | final | take-offs equal | landings equal |"
+                      % " | ".join(keys), "|%s---:|---:|---:|---:|---:|---:|" % ("---|" * len(keys))]
             for key, c in self.groups(keys):
-                lines.append("| %s | %d | %d (%.0f %%) | %d (%.0f %%) | %d | %d |" % (
+                lines.append("| %s | %d | %d (%.0f %%) | %d (%.0f %%) | %d (%.0f %%) | %d | %d |" % (
                     " | ".join(key), c["runs"], c["every_command_within"], c["every_command_within_pct"],
+                    c["after_fit_within"], c["after_fit_within_pct"],
                     c["final_within"], c["final_within_pct"], c["takeoffs_equal"], c["landings_equal"]))
             lines.append("")
         lines += self._agreement_markdown()
@@ -485,8 +565,9 @@ class ReplaySummary:
         lines.append("")
         if groups:
             lines += ["Runs of one folder and map that received identical commands throughout: how many a single "
-                      "trajectory (any replay) could match within %d cell at every command, and how many the replay "
-                      "does." % TOLERANCE_CELLS, "",
+                      "trajectory (a replay with one lead for all of them) could match within %d cell at every "
+                      "command, and how many the replay matches (with the first command's lead fitted, each run has "
+                      "its own)." % TOLERANCE_CELLS, "",
                       "| type | folder | map | commands | runs | one trajectory can match | replay matches |",
                       "|---|---|---|---:|---:|---:|---:|"]
             for g in groups:
@@ -501,7 +582,9 @@ def _counts(records: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
     n = len(records)
     every = sum(r["every_command_within_one_cell"] for r in records)
     final = sum(r["final_within_one_cell"] for r in records)
+    after = sum(r["after_fit_within_one_cell"] for r in records)
     return {"runs": n, "every_command_within": every, "every_command_within_pct": round(100.0 * every / n, 1),
+            "after_fit_within": after, "after_fit_within_pct": round(100.0 * after / n, 1),
             "final_within": final, "final_within_pct": round(100.0 * final / n, 1),
             "takeoffs_equal": sum(r["takeoffs"]["2022"] == r["takeoffs"]["replay"] for r in records),
             "landings_equal": sum(r["landings"]["2022"] == r["landings"]["replay"] for r in records)}
@@ -512,21 +595,48 @@ def _natural_key(key: Tuple[str, ...]):
     return [[int(t) if t.isdigit() else t for t in re.split(r"(\d+)", part)] for part in key]
 
 
+def _replay_text(job: Tuple[str, str, Any, float, str]) -> Tuple[RunComparison, str]:
+    """One run replayed from its log text (a worker process's task): (its comparison, its output name)."""
+    name, text, nav_config, default_gap, first_gap = job
+    run = parse_log_text(text, name)
+    return replay_run(run, nav_config, default_gap, first_gap), run_name(run)
+
+
+def _in_order(jobs: Iterable[Any], work: Callable[[Any], Any], workers: int) -> Iterable[Any]:
+    """``map(work, jobs)`` over ``workers`` processes, in order, with at most two jobs per worker in flight (the
+    log texts are not all read ahead)."""
+    if workers <= 1:
+        yield from map(work, jobs)
+        return
+    import concurrent.futures
+    pending: "collections.deque" = collections.deque()
+    with concurrent.futures.ProcessPoolExecutor(workers) as pool:
+        for job in jobs:
+            pending.append(pool.submit(work, job))
+            if len(pending) >= 2 * workers:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+
 def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optional[Path] = None,
                 navigation: Any = "navigation_as_run", on_skip: Callable[[str], None] = lambda line: None,
                 on_run: Callable[[RunComparison], None] = lambda c: None,
                 on_read: Callable[[str], None] = lambda name: None,
-                sources_again: Optional[Callable[[], Iterable[Tuple[str, Callable[[], str]]]]] = None
-                ) -> ReplaySummary:
+                sources_again: Optional[Callable[[], Iterable[Tuple[str, Callable[[], str]]]]] = None,
+                first_gap: str = "fit", workers: int = 1) -> ReplaySummary:
     """Replay every log of ``sources`` ((name, text reader) pairs, see ``navlog.iter_log_sources``).
 
-    Two passes over the logs (memory stays flat): the first reads each log and estimates its first-command gap,
-    giving each experiment folder's median for the logs that do not tell theirs; the second (over
-    ``sources_again()`` when given, else the same, re-iterable, sources) replays and compares. A log that cannot
-    be read is reported once through ``on_skip`` (a line naming the file and line) and counted in the summary.
-    With ``out_dir``, each run's comparison goes to ``<out>/runs/<type>/<conf>/<Exp>/<map>/<log>.json`` (written
-    atomically) and the summary to ``<out>/summary.json`` and ``summary.md``.
+    Two passes over the logs (memory stays flat): the first reads each log (and, with ``first_gap="estimate"``,
+    estimates its first-command gap, giving each experiment folder's median for the logs that do not tell theirs);
+    the second (over ``sources_again()`` when given, else the same, re-iterable, sources) replays and compares, in
+    ``workers`` processes. A log that cannot be read is reported once through ``on_skip`` (a line naming the file
+    and line) and counted in the summary. With ``out_dir``, each run's comparison goes to
+    ``<out>/runs/<type>/<conf>/<Exp>/<map>/<log>.json`` (written atomically) and the summary to
+    ``<out>/summary.json`` and ``summary.md``.
     """
+    if first_gap not in ("fit", "estimate"):
+        raise ValueError("first_gap must be 'fit' or 'estimate', not %r" % (first_gap,))
     nav_config = _navigation_config(navigation)
     summary = ReplaySummary()
     gaps: Dict[str, List[float]] = {}
@@ -540,23 +650,22 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
             summary.skipped.append(str(err))
             on_skip(str(err))
             continue
-        gap = estimate_first_gap(run, nav_config)
-        if gap is not None:
-            gaps.setdefault(experiment_folder(run.source), []).append(gap)
+        if first_gap == "estimate":
+            gap = estimate_first_gap(run, nav_config)
+            if gap is not None:
+                gaps.setdefault(experiment_folder(run.source), []).append(gap)
         profiles[name] = LoggedProfile.of(run)
         on_read(name)
     medians = {folder: statistics.median(values) for folder, values in gaps.items()}
+    jobs = ((name, read(), nav_config, medians.get(experiment_folder(name), DECISION_PERIOD_S), first_gap)
+            for name, read in (sources_again() if sources_again is not None else sources) if name not in bad)
     used = set()
-    for name, read in (sources_again() if sources_again is not None else sources):
-        if name in bad:
-            continue
-        run = parse_log_text(read(), name)
-        comparison = replay_run(run, nav_config, medians.get(experiment_folder(run.source), DECISION_PERIOD_S))
+    for comparison, relative in _in_order(jobs, _replay_text, workers):
         summary.add(comparison)
+        name = comparison.source
         if name in profiles:
             profiles[name] = dataclasses.replace(profiles[name], replayed=tuple(comparison.explored_replayed))
         if out_dir is not None:
-            relative = run_name(run)
             if relative in used:  # two logs of the same name outside the original tree
                 relative = "%s.%d" % (relative, len(used))
             used.add(relative)
