@@ -44,3 +44,15 @@ def write_bytes(path: Union[str, os.PathLike], data: bytes) -> Path:
     with atomic_output(path, binary=True) as out:
         out.write(data)
     return Path(path)
+
+
+def save_png(figure, path: Union[str, os.PathLike], dpi: int) -> Path:
+    """Save a matplotlib figure as PNG at ``path`` atomically, then close it (on error too); returns the path."""
+    import matplotlib.pyplot as plt
+    path = Path(path)
+    try:
+        with atomic_output(path, binary=True, suffix='.png') as out:
+            figure.savefig(out, format='png', dpi=dpi, bbox_inches='tight')
+    finally:
+        plt.close(figure)
+    return path

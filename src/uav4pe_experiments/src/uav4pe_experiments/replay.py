@@ -55,7 +55,7 @@ STEP_KINDS = frozenset(STEP_EVENTS.values())
 MIN_FIRST_GAP_S = 0.1
 FIT_COMMANDS = 8   # the commands after the first whose starts fit the first command's lead (see fit_first_gap)
 FIT_STEP_S = 0.25
-MIN_SHARED_COMMANDS = 5                                      # shorter shared prefixes are not counted
+# ranges of shared commands K in self_agreement; shorter shared prefixes (K < 5) are not counted
 SHARED_BINS: Tuple[Tuple[int, Optional[int]], ...] = ((5, 10), (10, 20), (20, 40), (40, None))
 
 
@@ -255,29 +255,32 @@ def _run(run: LoggedRun, actions: Sequence[int], nav_config, first_delay_s: floa
                        max_run_time_s=duration_s, navigation=config, decision_period_s=DECISION_PERIOD_S)
 
 
-def estimate_first_gap(run: LoggedRun, navigation: Any = "navigation_as_run") -> Optional[float]:
-    """Seconds from the first command to the second, from where the log places the second among the navigation's
-    steps (see the module docstring); None when the log cannot tell (the first command is not Explore)."""
-    if len(run.commands) < 2 or run.commands[0].action != Action.EXPLORE:
-        return None
-    probe = _run(run, run.actions[:1], _navigation_config(navigation), 0.0, DECISION_PERIOD_S)
-    times = [e["t"] for e in probe.events if e["event"] in STEP_KINDS]
-    n = len(run.commands[0].steps)
-    before = times[n - 1] if 0 < n <= len(times) else 0.0
-    after = times[n] if n < len(times) else DECISION_PERIOD_S
-    return min(DECISION_PERIOD_S, max(MIN_FIRST_GAP_S, 0.5 * (before + after)))
-
-
-def _probe_interval(run: LoggedRun, nav_config) -> Tuple[float, float]:
-    """The first command's lead over the second that puts the second where the log does among the steps of a
-    first Explore (between the probe's steps n and n + 1); any lead for another first command."""
-    if run.commands[0].action != Action.EXPLORE:
-        return MIN_FIRST_GAP_S, DECISION_PERIOD_S
+def _probe_steps(run: LoggedRun, nav_config) -> Tuple[float, float]:
+    """For a first Explore: the times of our navigation's steps n and n + 1 when it runs that command alone (a
+    probe), n being the steps the log shows before the second command; the second came between them."""
     probe = _run(run, run.actions[:1], nav_config, 0.0, DECISION_PERIOD_S)
     times = [e["t"] for e in probe.events if e["event"] in STEP_KINDS]
     n = len(run.commands[0].steps)
     before = times[n - 1] if 0 < n <= len(times) else 0.0
     after = times[n] if n < len(times) else DECISION_PERIOD_S
+    return before, after
+
+
+def estimate_first_gap(run: LoggedRun, navigation: Any = "navigation_as_run") -> Optional[float]:
+    """Seconds from the first command to the second, from where the log places the second among the navigation's
+    steps (see the module docstring); None when the log cannot tell (the first command is not Explore)."""
+    if len(run.commands) < 2 or run.commands[0].action != Action.EXPLORE:
+        return None
+    before, after = _probe_steps(run, _navigation_config(navigation))
+    return min(DECISION_PERIOD_S, max(MIN_FIRST_GAP_S, 0.5 * (before + after)))
+
+
+def _probe_interval(run: LoggedRun, nav_config) -> Tuple[float, float]:
+    """The first command's leads over the second that put the second where the log does among the steps of a
+    first Explore (:func:`_probe_steps`); any lead for another first command."""
+    if run.commands[0].action != Action.EXPLORE:
+        return MIN_FIRST_GAP_S, DECISION_PERIOD_S
+    before, after = _probe_steps(run, nav_config)
     return max(MIN_FIRST_GAP_S, before), max(MIN_FIRST_GAP_S, min(DECISION_PERIOD_S, after))
 
 
@@ -315,9 +318,9 @@ def fit_first_gap(run: LoggedRun, navigation: Any = "navigation_as_run") -> Tupl
         return DECISION_PERIOD_S, (0, 0)
     low, high = _probe_interval(run, nav_config)
     n = max(1, int(round((high - low) / FIT_STEP_S)))
-    scores = {round(low + (high - low) * (i + 0.5) / n, 3): None for i in range(n)}
-    for g in scores:
-        scores[g] = fit_score(run, g, nav_config)[:2]   # the steps are too rough to choose between equal cells
+    leads = sorted({round(low + (high - low) * (i + 0.5) / n, 3) for i in range(n)})
+    # the steps are too rough to choose between leads with equal cells: only (misses, excess) count
+    scores = {g: fit_score(run, g, nav_config)[:2] for g in leads}
     best = min(scores.values())
     winners = sorted(g for g, v in scores.items() if v == best)
     return winners[len(winners) // 2], best

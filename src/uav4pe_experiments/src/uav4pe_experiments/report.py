@@ -34,7 +34,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import pandas as pd  # noqa: E402
 
 from uav4pe_experiments import analyze  # noqa: E402
-from uav4pe_experiments.files import atomic_output, write_text  # noqa: E402
+from uav4pe_experiments.files import save_png, write_text  # noqa: E402
 
 MAP_LABELS = {'map-16A': '16A', 'map-16AD': '16AD', 'map-16B': '16B', 'map-16BD': '16BD'}
 TYPE_ORDER = ('simulation', 'emulation', 'real')
@@ -174,12 +174,7 @@ def html_table(frame: pd.DataFrame, digits: int = 2) -> str:
 # ------------------------------------------------------------------------------------------------ figures
 
 def save_figure(figure, path: Path) -> Path:
-    try:
-        with atomic_output(path, binary=True, suffix='.png') as out:
-            figure.savefig(out, format='png', dpi=110, bbox_inches='tight')
-    finally:
-        plt.close(figure)
-    return path
+    return save_png(figure, path, dpi=110)
 
 
 def _ordered(values: Sequence[str], preferred: Sequence[str]) -> List[str]:

@@ -35,7 +35,7 @@ from uav4pe_environments.maps import GridMap, MapError, load_map  # noqa: E402
 from uav4pe_environments.vocabulary import Cell  # noqa: E402
 
 from uav4pe_experiments.errors import InputError  # noqa: E402
-from uav4pe_experiments.files import atomic_output  # noqa: E402
+from uav4pe_experiments.files import save_png  # noqa: E402
 
 PLOT_SUFFIX = '.plot.png'
 
@@ -333,10 +333,4 @@ def plot_run(result_path: Union[str, Path], out_path: Union[str, Path, None] = N
     if the_map.name != result.get('map'):
         raise RunPlotError(f'{result_path}: the run flew map {result.get("map")!r}, not {the_map.name!r}')
     figure = run_figure(trace_run(result, events, the_map), the_map)
-    out = Path(out_path) if out_path is not None else default_plot_path(result_path)
-    try:
-        with atomic_output(out, binary=True, suffix='.png') as handle:
-            figure.savefig(handle, format='png', dpi=100, bbox_inches='tight')
-    finally:
-        plt.close(figure)
-    return out
+    return save_png(figure, out_path if out_path is not None else default_plot_path(result_path), dpi=100)
