@@ -215,3 +215,122 @@ def test_identical_command_groups_count_what_one_trajectory_and_the_replay_match
     assert group["runs"] == 4 and group["commands"] == 3
     assert group["one_trajectory_can_match"] == 3 and group["replay_matched"] == 3
     assert replay.identical_command_groups(runs[:2]) == []   # fewer than three runs: not a group
+
+
+# --- commands timed by the log's order -------------------------------------------------------------------------
+
+def test_step_marks_count_a_re_commanded_cell_as_repeats():
+    marks = replay.StepMarks()
+    seen = []
+    for kind, cell in [("takeoff_complete", None), ("moving_to_cell", (7, 7)), ("cell_reached", (7, 7)),
+                       ("moving_to_cell", (7, 7)), ("cell_reached", (7, 7)), ("moving_to_cell", (6, 7)),
+                       ("goal_skipped", None), ("moving_to_cell", (6, 7)), ("goal_skipped", None)]:
+        marks.add(kind, cell)
+        seen.append(marks.mark)
+    assert seen == [(1, 0), (2, 0), (3, 0), (3, 1), (3, 2), (4, 0), (5, 0), (5, 1), (5, 2)]
+    marks.restart()
+    marks.add("landing")
+    assert marks.mark == (1, 0)
+    # a landing between two moves to one cell makes the second a new step
+    marks.add("moving_to_cell", (6, 7))
+    assert marks.mark == (2, 0)
+
+
+def test_the_logged_marks_say_where_each_next_command_was_received():
+    text = HEADER + (
+        "received: Explore\nRequest arm_disarm Result: False.\nTakeoff in progress...\nTake-off complete!\n"
+        "Moving to un-explored cell: [7, 7]\nExplored: 0.0 %\nReached cell [0.25, 0.25, 1.2, 0.0]\n"
+        "Moving to un-explored cell: [7, 7]\nExplored: 0.0 %\nReached cell [0.25, 0.25, 1.2, 0.0]\n"
+        "Moving to un-explored cell: [6, 7]\nreceived: Explore\nExplored: 0.0 %\nReached cell [0.5, 0.25, 1.2, 0.0]\n"
+        "received: Land\nGoing to a safe zone... explore_state, Skipping command. Spar state: 4.\nLanding...\n"
+        "Landed.\nNavigation stopped\n")
+    run = navlog.parse_log_text(text, "x/simulation/conf0/Exp-1/map-16A/map-16A_logRun_N0_.txt")
+    # the take-off (2 steps), (7, 7) moved to and reached (2), again (2 repeats), the move to (6, 7): 5 distinct;
+    # then its reached line (1); then the landing's four steps
+    assert replay.logged_marks(run) == [(5, 0), (1, 0), (4, 0)]
+
+
+class _Source:
+    def __init__(self):
+        self.taken = []
+
+    def take(self, now_s, due, observed_state, wait_s):
+        assert due
+        self.taken.append(now_s)
+        return ("decision at %.2f" % now_s,)
+
+
+def _drive(gate, events, script, until_s, tick_s=0.02):
+    """Tick the gate from 0 to ``until_s``; ``script`` maps a tick index to the events that tick's navigation
+    update adds (after the gate was asked); a command taken at a tick starts in that tick's update."""
+    for index in range(int(round(until_s / tick_s)) + 1):
+        now = index * tick_s
+        if gate.take(now, False, 0, 0.0):
+            events.append({"t": now, "event": "command_started"})
+        events.extend(script.get(index, []))
+
+
+def test_log_order_release_places_each_command_at_the_logged_step_inside_its_window():
+    events, source = [], _Source()
+    # the log: command 0's segment ends after 2 distinct steps, command 1's after none, command 2's after one
+    gate = replay.LogOrderRelease(source, events, [(2, 0), (0, 0), (1, 0), (0, 0)], first_s=1.0, window_s=2.0)
+    script = {150: [{"event": "moving_to_cell", "cell": [7, 7]}], 200: [{"event": "cell_reached", "cell": [7, 7]}],
+              1250: [{"event": "moving_to_cell", "cell": [6, 7]}], 1350: [{"event": "cell_reached", "cell": [6, 7]}]}
+    _drive(gate, events, script, 40.0)
+    r = gate.released
+    assert r[0] == pytest.approx(1.0)
+    # command 0's two steps were done at 4 s and nothing came next: command 1 on the grid of a first command on
+    # time, one period after it; command 2 idle, on the grid one period later
+    assert r[1] == pytest.approx(11.0) and r[2] == pytest.approx(21.0)
+    # command 3 comes after one step of command 2's segment; by its window's start (29 s) our navigation had
+    # made two: at the window's start, "ahead"
+    assert r[3] == pytest.approx(29.0)
+    assert gate.outcomes == ["aligned", "aligned", "ahead"]
+    assert source.taken == r
+
+
+def test_log_order_release_waits_to_the_window_end_for_a_step_that_never_comes():
+    events, source = [], _Source()
+    gate = replay.LogOrderRelease(source, events, [(3, 0), (0, 0)], first_s=0.5, window_s=2.0)
+    _drive(gate, events, {}, 20.0)
+    assert gate.released == [pytest.approx(0.5), pytest.approx(10.5)] and gate.outcomes == ["behind"]
+
+
+def test_log_order_release_goes_just_before_a_step_it_sees_coming():
+    events, source = [], _Source()
+    gate = replay.LogOrderRelease(source, events, [(0, 0), (0, 0)], first_s=0.0, window_s=2.0,
+                                  next_step_s=lambda: 4.0, tick_s=0.02)
+    _drive(gate, events, {}, 12.0)
+    # command 1 came before any step of the first command's segment: before the step due at 4 s, not on the grid
+    assert gate.released == [0.0, pytest.approx(3.98)] and gate.outcomes == ["aligned"]
+
+
+def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(tmp_path):
+    assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--timing", "log-order"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["timing"] == "log-order" and summary["runs"] == 8
+    records = _records(tmp_path)
+    for record in records.values():
+        assert record["fitted_commands"] == 0
+        assert sum(record["commands_released"].values()) == record["commands"] - 1
+    simulation = next(row for row in summary["by_type"] if row["type"] == "simulation")
+    released = summary["commands_released"]["simulation"]
+    assert released["aligned"] > 4 * (released["ahead"] + released["behind"])
+    # conf0 (always Explore) is placed command by command and matches at every one
+    (conf0,) = [r for r in records.values() if r["type"] == "simulation" and r["conf"] == "conf0"]
+    assert conf0["commands_released"] == {"aligned": conf0["commands"] - 1} and conf0["max_gap_cells"] == 0
+    assert simulation["every_command_within"] == simulation["final_within"] == 4
+    assert "Commands timed by the log's order" in (tmp_path / "summary.md").read_text()
+
+
+@pytest.mark.parametrize("args, message", [(["--timing", "later"], "--timing"),
+                                           (["--timing", "log-order", "--window", "0"], "--window"),
+                                           (["--timing", "log-order", "--window", "x"], "--window"),
+                                           (["--window", "3"], "--window applies only with --timing log-order")])
+def test_bad_timing_options_are_named(tmp_path, capsys, args, message):
+    try:
+        code = cli.main(["replay", str(SAMPLE), "--out", str(tmp_path / "out"), "--quiet"] + args)
+    except SystemExit as stop:
+        code = stop.code
+    assert code == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

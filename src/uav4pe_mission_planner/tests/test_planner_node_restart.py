@@ -52,6 +52,8 @@ def test_planner_started_mid_mission_decides_at_the_next_due_time(rospy_node, sp
     finally:
         stop.set()
         thread.join(timeout=2)
+        for handle in (clock_pub, sub):   # the session's node goes on: leave no /clock publisher registered
+            handle.unregister()
         rospy_node.set_param("/use_sim_time", False)
 
 
@@ -87,4 +89,6 @@ def test_planner_started_late_into_a_mission_without_decisions_starts_from_decis
     finally:
         stop.set()
         thread.join(timeout=2)
+        for handle in (clock_pub, state_pub, sub):
+            handle.unregister()
         rospy_node.set_param("/use_sim_time", False)

@@ -161,3 +161,22 @@ def test_the_published_execution_is_unchanged_by_the_as_run_options():
     h.command(Action.EXPLORE)
     h.run(12)
     assert "command_started" not in h.kinds() and h.executor.takeoffs == 1
+
+
+def test_the_next_step_is_no_earlier_than_the_running_moves_line_end_or_the_next_timer_call():
+    h = Harness()
+    assert h.executor.next_step_s() is None            # not exploring: no step pending
+    h.command(Action.EXPLORE)
+    assert h.run(40, until=moving)
+    goal = h.executor.spar.goal
+    expected = h.executor.next_step_s()
+    assert expected == pytest.approx(goal.start_time + goal.duration) and expected > h.now
+    def ends(h):
+        return [e for e in h.events if e["event"] in ("cell_reached", "goal_skipped")]
+    before = len(ends(h))
+    # the move's reached (or skipped) line comes at that time or later, never before
+    assert h.run(10, until=lambda h: len(ends(h)) > before)
+    assert ends(h)[-1]["t"] >= expected - 1e-9
+    h.command(Action.HOVER)
+    h.run(1)
+    assert h.executor.next_step_s() is None             # hovering: nothing pending

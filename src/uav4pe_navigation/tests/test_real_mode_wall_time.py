@@ -93,15 +93,19 @@ class WallClockDrivers:
             thread.join(timeout=5)
 
 
-def live_clock_publishers(master):
-    """The running nodes that publish /clock. The session's master outlives earlier tests' launches (an emulation
-    mission publishes /clock), and ROS 1 keeps a dead node's registrations, so each registered publisher is asked
-    itself: one that answers and lists /clock counts, one that does not answer is gone."""
+def live_clock_publishers(master, own_node=None):
+    """The running nodes that publish /clock, apart from the test's own node (``own_node``: the harness, whose
+    earlier tests may have published a sim clock; it is not part of the launched system). The session's master
+    outlives earlier tests' launches (an emulation mission publishes /clock), and ROS 1 keeps a dead node's
+    registrations, so each registered publisher is asked itself: one that answers and lists /clock counts, one that
+    does not answer is gone."""
     import xmlrpc.client
     import rosgraph
     publishers = dict(master.getSystemState()[0]).get("/clock", [])
     live = []
     for node in publishers:
+        if node == own_node:
+            continue
         try:
             code, _, topics = xmlrpc.client.ServerProxy(master.lookupNode(node)).getPublications("/wt")
         except (OSError, xmlrpc.client.Error, rosgraph.MasterError):  # unreachable: a node that has gone
@@ -156,7 +160,8 @@ def test_real_mode_runs_on_wall_time_and_the_camera_finds_the_target(spawn, rosp
         for s in states[-5:]:
             assert s.mission_time_s == pytest.approx(s.header.stamp.to_sec() - origin, abs=0.11)
         assert 0.0 <= states[-1].mission_time_s < 100.0
-        assert live_clock_publishers(rosgraph.Master("/wt")) == [], "nobody publishes /clock in real mode"
+        assert live_clock_publishers(rosgraph.Master("/wt"), rospy_node.get_name()) == [], \
+            "nobody publishes /clock in real mode"
         # the tf tree: map -> base_link from the bridge, base_link -> camera_optical from the manifest's mount
         wait_until(lambda: buffer.can_transform("map", "camera_optical", rospy_node.Time(0)), 10.0, "the tf tree")
         tree = buffer._getFrameStrings()  # noqa: SLF001  (frames known to the buffer)

@@ -212,6 +212,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from uav4pe_experiments import navlog, replay
+    if args.window is not None and args.timing != 'log-order':
+        raise UsageError('replay: --window applies only with --timing log-order')
     logs = args.logs or [str(paths.legacy_archive())]
     out = check_output_folder(args.out) if args.out else Path(f'replay-{_timestamp()}')
     navigation = args.navigation or 'navigation_as_run'
@@ -246,12 +248,16 @@ def cmd_replay(args: argparse.Namespace) -> int:
                            file=sys.stderr)
         summary = replay.replay_logs(first_pass(), out, navigation, on_skip=lambda line: tqdm.write(
             f'skipped: {line}', file=sys.stderr), on_run=on_run, on_read=lambda name: reading.update(),
-            sources_again=sources, first_gap=args.first_gap, workers=args.workers)
+            sources_again=sources, first_gap=args.first_gap, workers=args.workers, timing=args.timing,
+            window_s=args.window)
     for key, counts in summary.groups(('type',)) + summary.groups(('type', 'conf')):
         print(f'{"/".join(key)}: {counts["runs"]} runs, every command within one cell {counts["every_command_within"]}'
               f' ({counts["every_command_within_pct"]:.0f} %), final within one cell {counts["final_within"]} '
               f'({counts["final_within_pct"]:.0f} %)')
-    if args.first_gap == 'fit':
+    for kind, c in sorted(summary.released().items()):
+        print(f'{kind}: commands placed where the log received them {c["aligned"]}, at their window\'s start (our '
+              f'navigation ahead) {c["ahead"]}, at its end (behind) {c["behind"]}')
+    if args.first_gap == 'fit' and args.timing == 'grid':
         for key, counts in summary.groups(('type',)):
             print(f'{key[0]}: after the fitted commands (1 to {replay.FIT_COMMANDS}) within one cell at every command '
                   f'{counts["after_fit_within"]} ({counts["after_fit_within_pct"]:.0f} %)')
@@ -438,6 +444,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the first command's lead over the second, which the logs do not time: 'fit' (default) "
                         "per run, the lead whose replay is closest to the log's explored cells at the next 8 "
                         "commands; 'estimate' from the first command's steps alone (else the folder's median)")
+    p.add_argument('--timing', choices=('grid', 'log-order'), default='grid',
+                   help="when the commands reach the navigation: 'grid' (default) the planner's 10 s grid, the "
+                        "first command's lead by --first-gap; 'log-order' each command where the log received it "
+                        "among the navigation's steps, within --window of the grid (nothing fitted)")
+    p.add_argument('--window', type=positive_seconds, default=None, metavar='SECONDS',
+                   help='with --timing log-order: how far from the grid a command may move (default 2 s)')
     p.add_argument('--workers', type=positive_int, default=1, help='worker processes (default 1)')
     p.add_argument('--verbose', action='store_true', help='one line per replayed run')
     p.add_argument('--quiet', action='store_true', help='no progress bar')

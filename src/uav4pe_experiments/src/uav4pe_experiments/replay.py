@@ -26,6 +26,13 @@ steps (take-off, each move, each reached cell, landing, ... ``navlog.STEP_EVENTS
 * **the end.** Each run was killed at its maxRunTime, 0 to 10 s after its last command: our run's last segment is
   cut after as many steps as the log's (when our navigation makes fewer, at the run's end).
 
+Those two are the planner's grid timing (``timing="grid"``, the default). With ``timing="log-order"`` every
+command is released where the log received it among the navigation's steps (:class:`LogOrderRelease`): after as
+many steps since the previous command as the log shows, counted so that re-commanding one cell is not a step
+(:class:`StepMarks`), within ``LOG_ORDER_WINDOW_S`` of the grid. Nothing is fitted to the explored cells, and what
+is left to differ is what the navigation did between the commands; the summary counts the commands placed as in
+the log, and those our navigation reached before (ahead) or not by (behind) the ends of their windows.
+
 How closely 2022 repeats itself bounds how closely any replay can match it. :func:`self_agreement` measures it
 from the logs alone: two runs of one experiment folder and map that received the same first K commands were
 driven identically up to command K, so they differ there only by the 2022 simulation's own variability (ROS
@@ -55,6 +62,8 @@ STEP_KINDS = frozenset(STEP_EVENTS.values())
 MIN_FIRST_GAP_S = 0.1
 FIT_COMMANDS = 8   # the commands after the first whose starts fit the first command's lead (see fit_first_gap)
 FIT_STEP_S = 0.25
+LOG_ORDER_WINDOW_S = 2.0   # how far from the planner's grid LogOrderRelease may move a command (see its docstring)
+TIMINGS = ("grid", "log-order")
 # ranges of shared commands K in self_agreement; shorter shared prefixes (K < 5) are not counted
 SHARED_BINS: Tuple[Tuple[int, Optional[int]], ...] = ((5, 10), (10, 20), (20, 40), (40, None))
 
@@ -167,6 +176,7 @@ class RunComparison:
     explored_logged: List[int]
     explored_replayed: List[int]
     fitted_commands: int = 0           # commands 1..this fitted the first command's lead (fit_first_gap)
+    release: Dict[str, int] = dataclasses.field(default_factory=dict)  # LogOrderRelease outcomes, counted
 
     @property
     def after_fit_within(self) -> bool:
@@ -190,6 +200,7 @@ class RunComparison:
                   "first_command_gap_s": round(self.first_gap_s, 2), "first_gap_from_log": self.first_gap_from_log,
                   "every_command_within_one_cell": self.every_command_within,
                   "fitted_commands": self.fitted_commands,
+                  "commands_released": self.release,
                   "after_fit_within_one_cell": self.after_fit_within,
                   "final_within_one_cell": self.final_within,
                   "explored_final_pct": {"2022": round(self.logged_final * pct, 2),
@@ -226,7 +237,8 @@ def _first_divergence(logged: Sequence[Segment], ours: Sequence[Segment]) -> Opt
 
 
 def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float = DECISION_PERIOD_S,
-            first_gap_from_log: bool = False, fitted_commands: int = 0) -> RunComparison:
+            first_gap_from_log: bool = False, fitted_commands: int = 0,
+            release: Sequence[str] = ()) -> RunComparison:
     logged = logged_segments(run)
     ours, ours_final = segments_from_events(events, last_steps=logged[-1].steps)
     n = len(logged)
@@ -239,7 +251,8 @@ def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float
         run.source, run.map_name, run.place, n, run.explorable, first_gap_s, first_gap_from_log, run.explored_final,
         ours_final, max(gaps), first_gap, _first_divergence(logged, ours),
         sum(s.takeoffs for s in logged), sum(s.takeoffs for s in ours), sum(s.landings for s in logged),
-        sum(s.landings for s in ours), explored_logged, explored_ours, fitted_commands)
+        sum(s.landings for s in ours), explored_logged, explored_ours, fitted_commands,
+        dict(collections.Counter(release)))
 
 
 def _navigation_config(navigation: Any):
@@ -326,11 +339,171 @@ def fit_first_gap(run: LoggedRun, navigation: Any = "navigation_as_run") -> Tupl
     return winners[len(winners) // 2], best
 
 
-def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
-               default_first_gap_s: float = DECISION_PERIOD_S, first_gap: str = "fit") -> RunComparison:
-    """Replay one logged run and compare it with its log. ``first_gap``: "fit" (:func:`fit_first_gap`) or
-    "estimate" (:func:`estimate_first_gap`, else ``default_first_gap_s``)."""
+class StepMarks:
+    """Where a navigation is among its steps, as (distinct steps, repeats): a move to the cell of the move before
+    it (the 2022 node re-commanded a cell until the measured pose was in it, "Moving to un-explored cell: [7, 7]"
+    four times in a row), and the reached or skipped line that ends such a move, is a *repeat*; every other step
+    is *distinct*. ``distinct`` counts distinct steps since :meth:`restart`, ``repeats`` the repeats since the last
+    distinct step. How many times a cell was re-commanded depends on how short of it each move converged, which
+    our emulator does not reproduce to the step, so the replay places commands on this count, not on the steps."""
+
+    def __init__(self):
+        self.distinct = 0
+        self.repeats = 0
+        self._last_move: Optional[Cell] = None
+        self._in_repeat = False
+
+    def restart(self) -> None:
+        self.distinct = 0
+
+    def add(self, kind: str, cell: Optional[Cell] = None) -> None:
+        if kind == "moving_to_cell":
+            repeat = cell is not None and cell == self._last_move
+            self._last_move, self._in_repeat = cell, repeat
+        elif kind in ("cell_reached", "goal_skipped"):
+            repeat = self._in_repeat
+        else:
+            repeat, self._last_move, self._in_repeat = False, None, False
+        if repeat:
+            self.repeats += 1
+        else:
+            self.distinct += 1
+            self.repeats = 0
+
+    @property
+    def mark(self) -> Tuple[int, int]:
+        return self.distinct, self.repeats
+
+
+def logged_marks(run: LoggedRun) -> List[Tuple[int, int]]:
+    """Per command of the log, the :class:`StepMarks` mark at the end of its segment (distinct steps counted from
+    the command's start): where the next command was received."""
+    marks = StepMarks()
+    out = []
+    for command in run.commands:
+        marks.restart()
+        moves, reached = iter(command.moves), iter(command.reached)
+        for kind in command.steps:
+            cell = next(moves, None) if kind == "moving_to_cell" else \
+                next(reached, None) if kind == "cell_reached" else None
+            marks.add(kind, cell)
+        out.append(marks.mark)
+    return out
+
+
+class LogOrderRelease:
+    """A decision source that releases a run's commands where its 2022 log placed them among the navigation's
+    steps (``timing="log-order"``, see the module docstring).
+
+    The first command goes at ``first_s``. Command k >= 1 goes at the first tick at which the commands before it
+    have all started and our navigation, since command k - 1 started, has got as far among its steps as the log
+    shows at the end of command k - 1's segment (``marks[k - 1]``, a :class:`StepMarks` mark; one step later when
+    our navigation re-commanded a cell fewer times), as long as that tick is inside command k's window on the
+    planner's grid, and not before the command's time on the grid unless the executor's next step
+    (``next_step_s()``) would come first: a command received between two steps then goes on the grid if our
+    navigation is still between them, else just before the later one ("aligned"); at the window's start when
+    our navigation had gone past the log's step by then ("ahead"), at the window's end when it has not got there
+    ("behind"). The second command's window is (``MIN_FIRST_GAP_S``, one period] after the first (the 2022
+    planner's first search was slow, the second command could follow it closely) and its time on the grid the
+    window's end; command k >= 2's window is ``window_s`` either side of its time on the grid, one period per
+    command after the second.
+    """
+
+    def __init__(self, source: Any, events: List[Dict[str, Any]], marks: Sequence[Tuple[int, int]], first_s: float,
+                 window_s: float, period_s: float = DECISION_PERIOD_S, cut: str = "command_started",
+                 next_step_s: Optional[Callable[[], Optional[float]]] = None, tick_s: float = 0.02):
+        self.source, self.events, self.marks = source, events, list(marks)
+        self.next_step_s, self.tick_s = next_step_s, float(tick_s)
+        self.first_s, self.window_s, self.period_s, self.cut = float(first_s), float(window_s), float(period_s), cut
+        self.released: List[float] = []   # the release times
+        self.outcomes: List[str] = []       # per command after the first: "aligned", "ahead" or "behind"
+        self._seen = 0
+        self._started = 0
+        self._ours = StepMarks()
+
+    def window(self, k: int) -> Tuple[float, float]:
+        if k == 1:
+            return self.released[0] + MIN_FIRST_GAP_S, self.released[0] + self.period_s
+        nominal = self.released[1] + (k - 1) * self.period_s
+        return nominal - self.window_s, nominal + self.window_s
+
+    def take(self, now_s: float, due: bool, observed_state: int, wait_s: float):
+        k = len(self.released)
+        if k >= len(self.marks):
+            return ()
+        for event in self.events[self._seen:]:
+            kind = event["event"]
+            if kind == self.cut:
+                self._started += 1
+                self._ours.restart()
+            elif kind in STEP_KINDS:
+                cell = event.get("cell")
+                self._ours.add(kind, tuple(cell) if cell is not None else None)
+        self._seen = len(self.events)
+        if k == 0:
+            if now_s < self.first_s - 1e-9:
+                return ()
+        else:
+            low, high = self.window(k)
+            # the grid time: for the second command, that of a first command on time (its window's end)
+            nominal = high if k == 1 else 0.5 * (low + high)
+            ours, logged = self._ours.mark, self.marks[k - 1]
+            there = self._started >= k and (ours[0] > logged[0] or (ours[0] == logged[0] and ours[1] >= logged[1]))
+            past = there and ours != logged
+            if now_s < low - 1e-9:
+                return ()
+            if not there and now_s < high - 1e-9:
+                return ()
+            if there and not past and now_s < nominal - 1e-9:
+                upcoming = self.next_step_s() if self.next_step_s is not None else None
+                if upcoming is None or now_s + self.tick_s < upcoming - 1e-9:
+                    return ()
+            self.outcomes.append("behind" if not there else "ahead" if past else "aligned")
+        self.released.append(now_s)
+        return self.source.take(now_s, True, observed_state, wait_s)
+
+
+def replay_log_order(run: LoggedRun, navigation: Any = "navigation_as_run", window_s: Optional[float] = None,
+                     actions: Optional[Sequence[int]] = None) -> Tuple[Any, LogOrderRelease]:
+    """Our run of the log's commands (or the first of them, ``actions``) released by :class:`LogOrderRelease`:
+    (the mission result, the release source)."""
+    from uav4pe_experiments.simulator import run_mission
     nav_config = _navigation_config(navigation)
+    window_s = LOG_ORDER_WINDOW_S if window_s is None else float(window_s)
+    actions = list(run.actions if actions is None else actions)
+    marks = logged_marks(run)[:len(actions)]
+    cut = "command_started" if nav_config.execution == "as_run" else "command"
+    gates: List[LogOrderRelease] = []
+
+    def gate(planner, events, executor):
+        gates.append(LogOrderRelease(planner, events, marks, first_s, window_s, DECISION_PERIOD_S, cut,
+                                     getattr(executor, "next_step_s", None), 1.0 / nav_config.loop_rate_hz))
+        return gates[-1]
+
+    timing = nav_config.command_timing   # the first command when the 2022 one came after the navigation started
+    first_s = timing.start_s + timing.first_delay_s
+    # the last command's window ends (n - 1) periods and the window after the first; one period more for its steps
+    duration = first_s + len(actions) * DECISION_PERIOD_S + window_s
+    result = run_mission(conf="replay", map_name=run.map_name, seed=0, policy=ReplayPolicy(actions),
+                         max_run_time_s=duration, navigation=nav_config, decision_period_s=DECISION_PERIOD_S,
+                         command_gate=gate)
+    return result, gates[0]
+
+
+def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
+               default_first_gap_s: float = DECISION_PERIOD_S, first_gap: str = "fit", timing: str = "grid",
+               window_s: Optional[float] = None) -> RunComparison:
+    """Replay one logged run and compare it with its log. ``timing``: "log-order" (each command where the log
+    placed it among the navigation's steps, :class:`LogOrderRelease`, within ``window_s`` of the planner's grid)
+    or "grid" (the planner's 10 s grid, the first command's lead by ``first_gap``: "fit", :func:`fit_first_gap`,
+    or "estimate", :func:`estimate_first_gap`, else ``default_first_gap_s``)."""
+    nav_config = _navigation_config(navigation)
+    if timing == "log-order":
+        result, gate = replay_log_order(run, nav_config, window_s)
+        gap = gate.released[1] - gate.released[0] if len(gate.released) > 1 else DECISION_PERIOD_S
+        return compare(run, result.events, gap, len(run.commands) > 1, 0, gate.outcomes)
+    if timing != "grid":
+        raise ValueError("timing must be one of %s, not %r" % (", ".join(TIMINGS), timing))
     if first_gap == "fit":
         gap, _ = fit_first_gap(run, nav_config)
         from_log = len(run.commands) > 1
@@ -494,6 +667,7 @@ class ReplaySummary:
     comparisons: List[Dict[str, Any]] = dataclasses.field(default_factory=list)  # RunComparison.to_record()s
     skipped: List[str] = dataclasses.field(default_factory=list)                  # one line per skipped log
     profiles: List[LoggedProfile] = dataclasses.field(default_factory=list)       # for the 2022 self-agreement
+    timing: str = "grid"                                                           # how the commands were timed
 
     def agreement(self) -> List[Dict[str, Any]]:
         return self_agreement(self.profiles)
@@ -503,10 +677,11 @@ class ReplaySummary:
 
     def add(self, comparison: RunComparison) -> None:
         record = comparison.to_record()
-        self.comparisons.append({k: record[k] for k in ("source", "type", "conf", "map", "commands",
-                                                         "every_command_within_one_cell", "final_within_one_cell",
-                                                         "after_fit_within_one_cell",
-                                                         "explored_final_pct", "takeoffs", "landings")})
+        kept = {k: record[k] for k in ("source", "type", "conf", "map", "commands", "every_command_within_one_cell",
+                                       "final_within_one_cell", "after_fit_within_one_cell", "explored_final_pct",
+                                       "takeoffs", "landings")}
+        kept["commands_released"] = dict(comparison.release)
+        self.comparisons.append(kept)
 
     def groups(self, keys: Sequence[str]) -> List[Tuple[Tuple[str, ...], Dict[str, Any]]]:
         """Match counts per group of ``keys`` (e.g. ("type", "conf", "map"))."""
@@ -515,8 +690,19 @@ class ReplaySummary:
             grouped[tuple(record[k] for k in keys)].append(record)
         return [(key, _counts(grouped[key])) for key in sorted(grouped, key=_natural_key)]
 
+    def released(self) -> Dict[str, Dict[str, int]]:
+        """With ``timing="log-order"``: per run type, the commands after the first that :class:`LogOrderRelease`
+        placed where the log did ("aligned"), at their window's start ("ahead") or end ("behind")."""
+        out: Dict[str, Dict[str, int]] = {}
+        for record in self.comparisons:
+            counts = out.setdefault(record["type"], {"aligned": 0, "ahead": 0, "behind": 0})
+            for key, n in record.get("commands_released", {}).items():
+                counts[key] += n
+        return out if self.timing == "log-order" else {}
+
     def to_json(self) -> str:
-        return json.dumps({"tolerance_cells": TOLERANCE_CELLS, "runs": len(self.comparisons),
+        return json.dumps({"tolerance_cells": TOLERANCE_CELLS, "timing": self.timing,
+                           "commands_released": self.released(), "runs": len(self.comparisons),
                            "skipped": len(self.skipped), "skipped_logs": self.skipped,
                            "by_type": [dict(zip(("type",), k), **v) for k, v in self.groups(("type",))],
                            "by_type_conf": [dict(zip(("type", "conf"), k), **v)
@@ -534,6 +720,13 @@ class ReplaySummary:
                  "*final* when they are at the end; *after the fit* at every command after those that fitted the "
                  "first command's lead (commands 1 to %d, see fit_first_gap) and at the end: the held-out part."
                  % (len(self.comparisons), len(self.skipped), TOLERANCE_CELLS, FIT_COMMANDS), ""]
+        if self.timing == "log-order":
+            lines += ["Commands timed by the log's order (LogOrderRelease): each where the log received it among the "
+                      "navigation's steps, within the window of the planner's grid; nothing is fitted, so *after the "
+                      "fit* is *every command*. Commands after the first, placed as in the log / at the window's "
+                      "start (our navigation ahead) / at its end (behind): "
+                      + "; ".join("%s %d / %d / %d" % (kind, c["aligned"], c["ahead"], c["behind"])
+                                  for kind, c in sorted(self.released().items())) + ".", ""]
         for keys in (("type",), ("type", "conf"), ("type", "conf", "map")):
             lines += ["| %s | runs | every command | after the fit | final | take-offs equal | landings equal |"
                       % " | ".join(keys), "|%s---:|---:|---:|---:|---:|---:|" % ("---|" * len(keys))]
@@ -598,11 +791,11 @@ def _natural_key(key: Tuple[str, ...]):
     return [[int(t) if t.isdigit() else t for t in re.split(r"(\d+)", part)] for part in key]
 
 
-def _replay_text(job: Tuple[str, str, Any, float, str]) -> Tuple[RunComparison, str]:
+def _replay_text(job: Tuple[str, str, Any, float, str, str, Optional[float]]) -> Tuple[RunComparison, str]:
     """One run replayed from its log text (a worker process's task): (its comparison, its output name)."""
-    name, text, nav_config, default_gap, first_gap = job
+    name, text, nav_config, default_gap, first_gap, timing, window_s = job
     run = parse_log_text(text, name)
-    return replay_run(run, nav_config, default_gap, first_gap), run_name(run)
+    return replay_run(run, nav_config, default_gap, first_gap, timing, window_s), run_name(run)
 
 
 def _in_order(jobs: Iterable[Any], work: Callable[[Any], Any], workers: int) -> Iterable[Any]:
@@ -627,21 +820,24 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
                 on_run: Callable[[RunComparison], None] = lambda c: None,
                 on_read: Callable[[str], None] = lambda name: None,
                 sources_again: Optional[Callable[[], Iterable[Tuple[str, Callable[[], str]]]]] = None,
-                first_gap: str = "fit", workers: int = 1) -> ReplaySummary:
+                first_gap: str = "fit", workers: int = 1, timing: str = "grid",
+                window_s: Optional[float] = None) -> ReplaySummary:
     """Replay every log of ``sources`` ((name, text reader) pairs, see ``navlog.iter_log_sources``).
 
     Two passes over the logs (memory stays flat): the first reads each log (and, with ``first_gap="estimate"``,
     estimates its first-command gap, giving each experiment folder's median for the logs that do not tell theirs);
     the second (over ``sources_again()`` when given, else the same, re-iterable, sources) replays and compares, in
-    ``workers`` processes. A log that cannot be read is reported once through ``on_skip`` (a line naming the file
+    ``workers`` processes, with the commands timed by ``timing`` (see :func:`replay_run`). A log that cannot be read is reported once through ``on_skip`` (a line naming the file
     and line) and counted in the summary. With ``out_dir``, each run's comparison goes to
     ``<out>/runs/<type>/<conf>/<Exp>/<map>/<log>.json`` (written atomically) and the summary to
     ``<out>/summary.json`` and ``summary.md``.
     """
     if first_gap not in ("fit", "estimate"):
         raise ValueError("first_gap must be 'fit' or 'estimate', not %r" % (first_gap,))
+    if timing not in TIMINGS:
+        raise ValueError("timing must be one of %s, not %r" % (", ".join(TIMINGS), timing))
     nav_config = _navigation_config(navigation)
-    summary = ReplaySummary()
+    summary = ReplaySummary(timing=timing)
     gaps: Dict[str, List[float]] = {}
     profiles: Dict[str, LoggedProfile] = {}
     bad = set()
@@ -653,14 +849,15 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
             summary.skipped.append(str(err))
             on_skip(str(err))
             continue
-        if first_gap == "estimate":
+        if first_gap == "estimate" and timing == "grid":
             gap = estimate_first_gap(run, nav_config)
             if gap is not None:
                 gaps.setdefault(experiment_folder(run.source), []).append(gap)
         profiles[name] = LoggedProfile.of(run)
         on_read(name)
     medians = {folder: statistics.median(values) for folder, values in gaps.items()}
-    jobs = ((name, read(), nav_config, medians.get(experiment_folder(name), DECISION_PERIOD_S), first_gap)
+    jobs = ((name, read(), nav_config, medians.get(experiment_folder(name), DECISION_PERIOD_S), first_gap, timing,
+             window_s)
             for name, read in (sources_again() if sources_again is not None else sources) if name not in bad)
     used = set()
     for comparison, relative in _in_order(jobs, _replay_text, workers):

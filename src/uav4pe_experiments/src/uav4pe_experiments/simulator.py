@@ -18,7 +18,7 @@ from __future__ import annotations
 import itertools
 import os
 import time
-from typing import Any, List, Optional, Union
+from typing import Any, Callable, Dict, List, Optional, Union
 
 from uav4pe_environments.geometry import cell_to_world
 from uav4pe_environments.maps import GridMap
@@ -38,7 +38,9 @@ SimulationError = MissionSetupError
 def run_mission(conf: Any = "conf7.1", map_name: Union[str, GridMap] = "map-16A", seed: int = 0,
                 out_dir: Optional[Union[str, os.PathLike]] = None, max_run_time_s: Optional[float] = None,
                 navigation: Union[str, NavigationConfig] = "navigation", policy: Any = None,
-                decision_period_s: float = 10.0, run_name: Optional[str] = None, vision: Any = False) -> MissionResult:
+                decision_period_s: float = 10.0, run_name: Optional[str] = None, vision: Any = False,
+                command_gate: Optional[Callable[[PolicyDecisions, List[Dict[str, Any]], Any], Any]] = None
+                ) -> MissionResult:
     """Run one mission; with ``out_dir`` write ``<run>.events.jsonl`` and ``<run>.result.json`` there (``run_name``,
     default :meth:`~uav4pe_navigation.mission_setup.MissionSetup.run_name`: every result-changing setting).
 
@@ -51,6 +53,10 @@ def run_mission(conf: Any = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     ``vision.process(now, x, y, z, yaw)`` returns a vision result or None, which goes to the executor
     (``observe_vision``), and the target is found by the camera (``target_detection: vision``, the settings name
     gets "+vision"). The wall time it costs is ``timing["vision_s"]``.
+
+    ``command_gate(planner, events, executor)`` returns the decision source to use in place of the planner's own
+    schedule: given the planner's decision source, the run's event list (growing as the run goes) and the
+    executor, it chooses when each decision is taken (``uav4pe_experiments.replay`` releases the logged commands where a 2022 log placed them).
     """
     wall_start = time.perf_counter()
     if not (isinstance(decision_period_s, (int, float)) and decision_period_s > 0):
@@ -84,8 +90,12 @@ def run_mission(conf: Any = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
     executor = make_executor(grid_map, vehicle, nav_config, emit=recorder.log)
     loop = MissionLoop(executor, recorder, setup.max_run_time_s, settings, max_decisions=setup.max_decisions)
     planner = PolicyDecisions(policy, report=loop.report)
-    decisions = (FirstDecisionLate(planner, command_timing.first_delay_s) if command_timing.first_delay_s > 0
-                 else planner)
+    if command_gate is not None:
+        decisions = command_gate(planner, recorder.log.events, executor)
+    elif command_timing.first_delay_s > 0:
+        decisions = FirstDecisionLate(planner, command_timing.first_delay_s)
+    else:
+        decisions = planner
     camera = CameraInTheLoop(vision, vehicle.dynamics) if with_vision else None
 
     t_dyn = 0.0

@@ -187,6 +187,18 @@ class AsRunExecutor(ActionExecutor):
         self._setpoint = self.spar.output
         self._stream_setpoint()
 
+    def next_step_s(self) -> Optional[float]:
+        """The earliest time of the next explore step, as far as the state tells it: the end of the running goal's
+        line (its "Reached cell" or "Skipping command" line can come no earlier), else the explore timer's next
+        call while exploring (a "Moving to" line); None when neither is pending. ``experiments replay`` uses it to
+        release a command just before a step rather than just after it."""
+        goal = self.spar.goal
+        if self._explore_task is not None and goal is not None and goal.status == ACTIVE:
+            return goal.start_time + goal.duration
+        if self._explore_task is None and self._exploring:
+            return self._timer_last + EXPLORE_TIMER_PERIOD_S
+        return None
+
     # --- the two threads ------------------------------------------------------------------------------------
     def _step_command_thread(self) -> None:
         while True:
