@@ -321,6 +321,14 @@ def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(t
     assert conf0["commands_released"] == {"aligned": conf0["commands"] - 1} and conf0["max_gap_cells"] == 0
     assert simulation["every_command_within"] == simulation["final_within"] == 4
     assert "Commands timed by the log's order" in (tmp_path / "summary.md").read_text()
+    # where the paths part, counted against the segments reached up to there
+    for row in summary["paths_part"]:
+        assert 0 <= row["other_cell"] <= row["parted"] <= row["segments"]
+    parted = sum(r["paths_part"] is not None for r in records.values())
+    assert sum(row["parted"] for row in summary["paths_part"]) == parted
+    rules = summary["takeoff_next_cell_as_strategy"]["simulation"]
+    assert 0 <= rules["2022"][0] <= rules["2022"][1] and rules["2022"][1] > 0
+    assert "## Where the paths part" in (tmp_path / "summary.md").read_text()
 
 
 @pytest.mark.parametrize("args, message", [(["--timing", "later"], "--timing"),
@@ -334,3 +342,29 @@ def test_bad_timing_options_are_named(tmp_path, capsys, args, message):
         code = stop.code
     assert code == 2 and message in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_where_the_paths_part_counts_a_re_commanded_cell_once():
+    E, I = int(Action.EXPLORE), int(Action.INSPECT)
+    seg = replay.Segment
+    logged = [seg(E, 0, moves=[(7, 7), (7, 7), (6, 7)]), seg(I, 1), seg(E, 1, moves=[(6, 7), (6, 6), (5, 6)])]
+    # the same cells, commanded a different number of times: no parting
+    same = [seg(E, 0, moves=[(7, 7), (6, 7), (6, 7)]), seg(I, 1), seg(E, 1, moves=[(6, 6), (6, 6), (5, 6)])]
+    assert replay.where_paths_part(logged, same) == (None, {"start -> Explore": 1, "Explore -> Inspect": 1,
+                                                            "Inspect -> Explore": 1})
+    other = same[:2] + [seg(E, 1, moves=[(6, 7), (6, 8)])]
+    assert replay.where_paths_part(logged, other)[0] == (2, "Inspect -> Explore", "other cell")
+    shorter = same[:2] + [seg(E, 1, moves=[(6, 6)])]
+    assert replay.where_paths_part(logged, shorter)[0] == (2, "Inspect -> Explore", "a move more or less")
+
+
+def test_the_take_off_rule_checks_the_cell_after_the_first_against_the_strategy():
+    E, L = int(Action.EXPLORE), int(Action.LAND)
+    seg = replay.Segment
+    # map-16A: from [7, 7] with nothing explored the as-run strategy probes [8, 7] and [7, 8] (safe cells) and
+    # takes [6, 7]; the run's first take-off is not counted
+    segments = [seg(E, 0, moves=[(7, 7), (6, 6)], takeoffs=1), seg(L, 0, landings=1),
+                seg(E, 0, moves=[(7, 7), (7, 7), (7, 7), (6, 7)], takeoffs=1), seg(L, 0, landings=1),
+                seg(E, 0, moves=[(7, 7), (6, 6)], takeoffs=1), seg(L, 0, landings=1),
+                seg(E, 0, moves=[(7, 7), (7, 7)], takeoffs=1)]    # one cell only: not counted
+    assert replay.takeoff_rule(segments, "map-16A") == (1, 2)

@@ -257,6 +257,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
     for kind, c in sorted(summary.released().items()):
         print(f'{kind}: commands placed where the log received them {c["aligned"]}, at their window\'s start (our '
               f'navigation ahead) {c["ahead"]}, at its end (behind) {c["behind"]}')
+    for kind, sides in sorted(summary.takeoff_rules().items()):
+        (logged, logged_n), (ours, ours_n) = sides['2022'], sides['replay']
+        if logged_n or ours_n:
+            print(f'{kind}: after a take-off, the next cell as the as-run strategy gives from the first: 2022 {logged} '
+                  f'of {logged_n}, the replay {ours} of {ours_n}')
     if args.first_gap == 'fit' and args.timing == 'grid':
         for key, counts in summary.groups(('type',)):
             print(f'{key[0]}: after the fitted commands (1 to {replay.FIT_COMMANDS}) within one cell at every command '

@@ -45,6 +45,8 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import functools
+import itertools
 import json
 import statistics
 from pathlib import Path
@@ -177,6 +179,9 @@ class RunComparison:
     explored_replayed: List[int]
     fitted_commands: int = 0           # commands 1..this fitted the first command's lead (fit_first_gap)
     release: Dict[str, int] = dataclasses.field(default_factory=dict)  # LogOrderRelease outcomes, counted
+    parting: Optional[Tuple[int, str, str]] = None   # where the paths part (where_paths_part)
+    transitions: Dict[str, int] = dataclasses.field(default_factory=dict)  # segments up to there, by transition
+    takeoff_rule: Dict[str, Tuple[int, int]] = dataclasses.field(default_factory=dict)  # "2022", "replay"
 
     @property
     def after_fit_within(self) -> bool:
@@ -201,6 +206,10 @@ class RunComparison:
                   "every_command_within_one_cell": self.every_command_within,
                   "fitted_commands": self.fitted_commands,
                   "commands_released": self.release,
+                  "paths_part": None if self.parting is None else dict(zip(("command", "transition", "how"),
+                                                                            self.parting)),
+                  "segments_by_transition": self.transitions,
+                  "takeoff_next_cell_as_strategy": {k: list(v) for k, v in self.takeoff_rule.items()},
                   "after_fit_within_one_cell": self.after_fit_within,
                   "final_within_one_cell": self.final_within,
                   "explored_final_pct": {"2022": round(self.logged_final * pct, 2),
@@ -247,12 +256,74 @@ def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float
     explored_logged = [s.explored_before for s in logged] + [run.explored_final]
     gaps = [abs(a - b) for a, b in zip(explored_logged, explored_ours)]
     first_gap = next((k for k, gap in enumerate(gaps) if gap > TOLERANCE_CELLS), None)
+    parting, transitions = where_paths_part(logged, ours)
+    rule = {"2022": takeoff_rule(logged, run.map_name), "replay": takeoff_rule(ours, run.map_name)}
     return RunComparison(
         run.source, run.map_name, run.place, n, run.explorable, first_gap_s, first_gap_from_log, run.explored_final,
         ours_final, max(gaps), first_gap, _first_divergence(logged, ours),
         sum(s.takeoffs for s in logged), sum(s.takeoffs for s in ours), sum(s.landings for s in logged),
         sum(s.landings for s in ours), explored_logged, explored_ours, fitted_commands,
-        dict(collections.Counter(release)))
+        dict(collections.Counter(release)), parting, transitions, rule)
+
+
+def _distinct(moves: Sequence[Cell], after: Optional[Cell] = None) -> List[Cell]:
+    """The cells moved to, a cell commanded again in a row once, and without a first cell equal to ``after``."""
+    cells = [cell for cell, _ in itertools.groupby(moves)]
+    return cells[1:] if cells and after is not None and cells[0] == after else cells
+
+
+def _transition(segments: Sequence[Segment], k: int) -> str:
+    name = lambda action: ACTION_LABELS[action] if 0 <= action < len(ACTION_LABELS) else str(action)
+    return "%s -> %s" % ("start" if k == 0 else name(segments[k - 1].action), name(segments[k].action))
+
+
+def where_paths_part(logged: Sequence[Segment], ours: Sequence[Segment]
+                     ) -> Tuple[Optional[Tuple[int, str, str]], Dict[str, int]]:
+    """Where our path first parts from the log's: the first command whose segment moves to other cells (each cell
+    once however many times it was commanded in a row, the previous segment's last cell not counted again), as
+    (command, transition "previous command -> command", how: "other cell" when the two choose different cells,
+    "a move more or less" when one is the other with moves added at the end); None when they never part. Also the
+    segments per transition up to and including that one (what the parting rates are counted against)."""
+    seen: Dict[str, int] = collections.Counter()
+    last: Tuple[Optional[Cell], Optional[Cell]] = (None, None)
+    for k, (a, b) in enumerate(zip(logged, ours)):
+        label = _transition(logged, k)
+        seen[label] += 1
+        cells_a, cells_b = _distinct(a.moves, last[0]), _distinct(b.moves, last[1])
+        if cells_a != cells_b:
+            n = min(len(cells_a), len(cells_b))
+            return (k, label, "a move more or less" if cells_a[:n] == cells_b[:n] else "other cell"), dict(seen)
+        last = (a.moves[-1] if a.moves else last[0], b.moves[-1] if b.moves else last[1])
+    return None, dict(seen)
+
+
+@functools.lru_cache(maxsize=None)
+def _grid(map_name: str):
+    from uav4pe_environments.maps import load_map
+    return load_map(map_name)
+
+
+def takeoff_rule(segments: Sequence[Segment], map_name: str) -> Tuple[int, int]:
+    """After every take-off but a run's first: (how many times the cell moved to after the first cell, however
+    often that was commanded, is the one the as-run strategy gives from the first cell with the cells explored by
+    then, the take-offs followed by moves to two cells or more). Where the UAV is measured when it plans after
+    the first cell decides it; the 2022 logs show how often it was in that first cell."""
+    from uav4pe_navigation.strategy import ExplorationMap, make_strategy
+    strategy, grid_map = make_strategy("as_run"), _grid(map_name)
+    explored: List[Cell] = []
+    takeoffs = followed = total = 0
+    for segment in segments:
+        if segment.takeoffs and takeoffs:
+            cells = _distinct(segment.moves)
+            if len(cells) >= 2:
+                exploration = ExplorationMap(grid_map)
+                for cell in explored:
+                    exploration.mark_reached(cell)
+                total += 1
+                followed += strategy.next_cell(exploration, cells[0]) == cells[1]
+        takeoffs += segment.takeoffs
+        explored += segment.newly_explored
+    return followed, total
 
 
 def _navigation_config(navigation: Any):
@@ -680,7 +751,8 @@ class ReplaySummary:
         kept = {k: record[k] for k in ("source", "type", "conf", "map", "commands", "every_command_within_one_cell",
                                        "final_within_one_cell", "after_fit_within_one_cell", "explored_final_pct",
                                        "takeoffs", "landings")}
-        kept["commands_released"] = dict(comparison.release)
+        for key in ("commands_released", "paths_part", "segments_by_transition", "takeoff_next_cell_as_strategy"):
+            kept[key] = record[key]
         self.comparisons.append(kept)
 
     def groups(self, keys: Sequence[str]) -> List[Tuple[Tuple[str, ...], Dict[str, Any]]]:
@@ -700,6 +772,35 @@ class ReplaySummary:
                 counts[key] += n
         return out if self.timing == "log-order" else {}
 
+    def partings(self) -> List[Dict[str, Any]]:
+        """Per run type and transition (previous command -> command): the segments reached before the paths part
+        (:func:`where_paths_part`, counted in every run up to its parting), how many part there, and how."""
+        rows: Dict[Tuple[str, str], Dict[str, Any]] = {}
+        for record in self.comparisons:
+            for label, n in record.get("segments_by_transition", {}).items():
+                row = rows.setdefault((record["type"], label), {"type": record["type"], "transition": label,
+                                                                "segments": 0, "parted": 0, "other_cell": 0})
+                row["segments"] += n
+            part = record.get("paths_part")
+            if part is not None:
+                row = rows[(record["type"], part["transition"])]
+                row["parted"] += 1
+                row["other_cell"] += part["how"] == "other cell"
+        out = sorted(rows.values(), key=lambda r: (r["type"], -r["parted"], r["transition"]))
+        for row in out:
+            row["parted_pct"] = round(100.0 * row["parted"] / row["segments"], 1)
+        return out
+
+    def takeoff_rules(self) -> Dict[str, Dict[str, List[int]]]:
+        """Per run type, :func:`takeoff_rule` summed over the runs: {"2022": [followed, take-offs], "replay": ...}."""
+        out: Dict[str, Dict[str, List[int]]] = {}
+        for record in self.comparisons:
+            sums = out.setdefault(record["type"], {"2022": [0, 0], "replay": [0, 0]})
+            for side, (followed, total) in record.get("takeoff_next_cell_as_strategy", {}).items():
+                sums[side][0] += followed
+                sums[side][1] += total
+        return out
+
     def to_json(self) -> str:
         return json.dumps({"tolerance_cells": TOLERANCE_CELLS, "timing": self.timing,
                            "commands_released": self.released(), "runs": len(self.comparisons),
@@ -710,6 +811,7 @@ class ReplaySummary:
                            "by_type_conf_map": [dict(zip(("type", "conf", "map"), k), **v)
                                                 for k, v in self.groups(("type", "conf", "map"))],
                            "self_agreement_2022": self.agreement(),
+                           "paths_part": self.partings(), "takeoff_next_cell_as_strategy": self.takeoff_rules(),
                            "identical_command_groups": self.identical_groups()},
                           indent=1) + "\n"
 
@@ -736,11 +838,34 @@ class ReplaySummary:
                     c["after_fit_within"], c["after_fit_within_pct"],
                     c["final_within"], c["final_within_pct"], c["takeoffs_equal"], c["landings_equal"]))
             lines.append("")
-        lines += self._agreement_markdown()
+        lines += self._agreement_markdown() + self._parting_markdown()
         if self.skipped:
             lines += ["## Skipped logs", ""] + ["- %s" % message for message in self.skipped] + [""]
         return "\n".join(lines) + "\n"
 
+
+    def _parting_markdown(self) -> List[str]:
+        rows = [r for r in self.partings() if r["parted"]]
+        rules = self.takeoff_rules()
+        if not rows and not rules:
+            return []
+        lines = ["## Where the paths part", "",
+                 "The first command whose segment moves to other cells than the log's (a cell commanded again in a "
+                 "row counted once), by transition from the previous command: the segments of that transition "
+                 "reached up to the parting, how many part there, and how many of those choose another cell (the "
+                 "others make a move more or less).", "",
+                 "| type | transition | segments | part there | other cell |", "|---|---|---:|---:|---:|"]
+        for r in rows:
+            lines.append("| %s | %s | %d | %d (%.1f %%) | %d |" % (r["type"], r["transition"], r["segments"],
+                                                                   r["parted"], r["parted_pct"], r["other_cell"]))
+        lines.append("")
+        if rules:
+            lines += ["After each take-off but a run's first, the cell moved to after the first cell is the one the "
+                      "as-run strategy gives from that first cell (the UAV measured in it when it planned):", ""]
+            for kind, sides in sorted(rules.items()):
+                lines.append("- %s: 2022 %s, replay %s" % (kind, _share(*sides["2022"]), _share(*sides["replay"])))
+            lines.append("")
+        return lines
 
     def _agreement_markdown(self) -> List[str]:
         rows, groups = self.agreement(), self.identical_groups()
@@ -772,6 +897,10 @@ class ReplaySummary:
                     g["one_trajectory_can_match"], g["replay_matched"]))
             lines.append("")
         return lines
+
+
+def _share(part: int, whole: int) -> str:
+    return "%d of %d (%.0f %%)" % (part, whole, 100.0 * part / whole) if whole else "0 of 0"
 
 
 def _counts(records: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
