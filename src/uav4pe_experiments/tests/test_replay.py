@@ -334,7 +334,9 @@ def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(t
 @pytest.mark.parametrize("args, message", [(["--timing", "later"], "--timing"),
                                            (["--timing", "log-order", "--window", "0"], "--window"),
                                            (["--timing", "log-order", "--window", "x"], "--window"),
-                                           (["--window", "3"], "--window applies only with --timing log-order")])
+                                           (["--window", "3"], "--window applies only with --timing log-order"),
+                                           (["--timing", "log-order", "--first-gap", "estimate"],
+                                            "--first-gap applies only with --timing grid")])
 def test_bad_timing_options_are_named(tmp_path, capsys, args, message):
     try:
         code = cli.main(["replay", str(SAMPLE), "--out", str(tmp_path / "out"), "--quiet"] + args)

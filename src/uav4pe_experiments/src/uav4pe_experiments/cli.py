@@ -214,6 +214,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from uav4pe_experiments import navlog, replay
     if args.window is not None and args.timing != 'log-order':
         raise UsageError('replay: --window applies only with --timing log-order')
+    if args.first_gap is not None and args.timing != 'grid':
+        raise UsageError('replay: --first-gap applies only with --timing grid (log-order fits nothing)')
+    first_gap = args.first_gap or 'fit'
     logs = args.logs or [str(paths.legacy_archive())]
     out = check_output_folder(args.out) if args.out else Path(f'replay-{_timestamp()}')
     navigation = args.navigation or 'navigation_as_run'
@@ -248,7 +251,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
                            file=sys.stderr)
         summary = replay.replay_logs(first_pass(), out, navigation, on_skip=lambda line: tqdm.write(
             f'skipped: {line}', file=sys.stderr), on_run=on_run, on_read=lambda name: reading.update(),
-            sources_again=sources, first_gap=args.first_gap, workers=args.workers, timing=args.timing,
+            sources_again=sources, first_gap=first_gap, workers=args.workers, timing=args.timing,
             window_s=args.window)
     for key, counts in summary.groups(('type',)) + summary.groups(('type', 'conf')):
         print(f'{"/".join(key)}: {counts["runs"]} runs, every command within one cell {counts["every_command_within"]}'
@@ -262,7 +265,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
         if logged_n or ours_n:
             print(f'{kind}: after a take-off, the next cell as the as-run strategy gives from the first: 2022 {logged} '
                   f'of {logged_n}, the replay {ours} of {ours_n}')
-    if args.first_gap == 'fit' and args.timing == 'grid':
+    if first_gap == 'fit' and args.timing == 'grid':
         for key, counts in summary.groups(('type',)):
             print(f'{key[0]}: after the fitted commands (1 to {replay.FIT_COMMANDS}) within one cell at every command '
                   f'{counts["after_fit_within"]} ({counts["after_fit_within_pct"]:.0f} %)')
@@ -445,7 +448,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help='navigation settings to replay with (default navigation_as_run, the 2022 behaviour)')
     p.add_argument('--out', help='output folder (default replay-<time stamp>): runs/<...>.json per run, summary.md '
                                  'and summary.json')
-    p.add_argument('--first-gap', choices=('fit', 'estimate'), default='fit',
+    p.add_argument('--first-gap', choices=('fit', 'estimate'), default=None,
                    help="the first command's lead over the second, which the logs do not time: 'fit' (default) "
                         "per run, the lead whose replay is closest to the log's explored cells at the next 8 "
                         "commands; 'estimate' from the first command's steps alone (else the folder's median)")

@@ -519,7 +519,7 @@ class LogOrderRelease:
             # the grid time: for the second command, that of a first command on time (its window's end)
             nominal = high if k == 1 else 0.5 * (low + high)
             ours, logged = self._ours.mark, self.marks[k - 1]
-            there = self._started >= k and (ours[0] > logged[0] or (ours[0] == logged[0] and ours[1] >= logged[1]))
+            there = self._started >= k and ours >= logged   # (distinct, repeats), compared in that order
             past = there and ours != logged
             if now_s < low - 1e-9:
                 return ()
@@ -956,8 +956,8 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
     Two passes over the logs (memory stays flat): the first reads each log (and, with ``first_gap="estimate"``,
     estimates its first-command gap, giving each experiment folder's median for the logs that do not tell theirs);
     the second (over ``sources_again()`` when given, else the same, re-iterable, sources) replays and compares, in
-    ``workers`` processes, with the commands timed by ``timing`` (see :func:`replay_run`). A log that cannot be read is reported once through ``on_skip`` (a line naming the file
-    and line) and counted in the summary. With ``out_dir``, each run's comparison goes to
+    ``workers`` processes, with the commands timed by ``timing`` (see :func:`replay_run`). A log that cannot be
+    read is reported once through ``on_skip`` (a line naming the file and line) and counted in the summary. With ``out_dir``, each run's comparison goes to
     ``<out>/runs/<type>/<conf>/<Exp>/<map>/<log>.json`` (written atomically) and the summary to
     ``<out>/summary.json`` and ``summary.md``.
     """

@@ -56,7 +56,8 @@ def run_mission(conf: Any = "conf7.1", map_name: Union[str, GridMap] = "map-16A"
 
     ``command_gate(planner, events, executor)`` returns the decision source to use in place of the planner's own
     schedule: given the planner's decision source, the run's event list (growing as the run goes) and the
-    executor, it chooses when each decision is taken (``uav4pe_experiments.replay`` releases the logged commands where a 2022 log placed them).
+    executor, it chooses when each decision is taken (``uav4pe_experiments.replay`` releases the logged commands
+    where a 2022 log placed them).
     """
     wall_start = time.perf_counter()
     if not (isinstance(decision_period_s, (int, float)) and decision_period_s > 0):
