@@ -13,7 +13,7 @@ from uav4pe_experiments import cli, navlog, paths, replay
 from uav4pe_navigation.config import load_navigation_config
 
 SAMPLE = paths.navigation_log_sample_dir()
-SHORT = "simulation/conf12/Exp-22-09-21T22-43-48/map-16B/map-16B_logRun_N1_.txt.gz"
+SHORT = "simulation/conf12/Exp-22-09-21T22-43-48/map-16B/map-16B_logRun_N0_.txt.gz"
 
 HEADER = ("Using Map: map-16A\nPath published\nSimulator topics loaded\nRequest arm_disarm Result: False.\n"
           "Waiting for spar...\nwaiting for command\n")
@@ -70,27 +70,31 @@ def test_the_sample_simulation_runs_match_their_logs_command_by_command(sample_r
     assert set(by_type) == {"simulation", "emulation"} and by_type["emulation"]["runs"] == 2
     simulation = by_type["simulation"]
     assert simulation["runs"] == 6
-    # the first command's lead fitted per run (commands 1 to 8): five runs stay within a cell at every command,
-    # the conf8 run is 2 cells off at one held-out command; all six end within a cell
-    assert simulation["every_command_within"] == simulation["after_fit_within"] == 5
-    assert simulation["final_within"] == 6
+    # the first command's lead fitted per run (commands 1 to 8): three runs stay within a cell at every command; the
+    # conf8 run is 2 cells off from a held-out command on, one conf12 run 3 cells, the conf7.1 run 2 at its end
+    assert simulation["every_command_within"] == simulation["after_fit_within"] == 3
+    assert simulation["final_within"] == 5
     assert simulation["takeoffs_equal"] == simulation["landings_equal"] == 6
     assert {row["conf"] for row in summary["by_type_conf"] if row["type"] == "simulation"} == \
         {"conf0", "conf1", "conf7.1", "conf8", "conf12"}
     logs = sorted(p.relative_to(SAMPLE) for p in SAMPLE.rglob("*.txt.gz"))
     records = _records(sample_replay)
+    off = {"simulation/conf8/": (2, 13), "simulation/conf7.1/": (2, 70),
+           "simulation/conf12/Exp-22-09-21T22-43-48/map-16B/map-16B_logRun_N1_": (3, 20)}
     for log in logs:
         record = records[str(log)[:-len(".txt.gz")] + ".json"]
         assert record["commands"] == len(record["explored_cells_at_each_command"]["2022"]) - 1
         if record["type"] == "simulation":
             assert record["fitted_commands"] == min(replay.FIT_COMMANDS, record["commands"] - 1)
             assert record["first_gap_from_log"]
-            if record["conf"] == "conf8":
-                assert not record["every_command_within_one_cell"] and record["max_gap_cells"] == 2
+            expected = next((v for k, v in off.items() if str(log).startswith(k)), None)
+            if expected is not None:
+                assert not record["every_command_within_one_cell"]
+                assert (record["max_gap_cells"], record["first_gap_command"]) == expected
                 assert record["first_gap_command"] > replay.FIT_COMMANDS
             else:
                 assert record["every_command_within_one_cell"] and record["max_gap_cells"] <= 1
-    assert "| simulation | conf7.1 | map-16A | 1 | 1 (100 %) | 1 (100 %) | 1 (100 %) | 1 | 1 |" in \
+    assert "| simulation | conf0 | map-16BD | 1 | 1 (100 %) | 1 (100 %) | 1 (100 %) | 1 | 1 |" in \
         (sample_replay / "summary.md").read_text()
 
 
@@ -98,7 +102,7 @@ def test_the_earlier_first_gap_estimate_is_kept_as_an_option(tmp_path, sample_re
     assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--first-gap", "estimate"]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     simulation = next(row for row in summary["by_type"] if row["type"] == "simulation")
-    assert simulation["every_command_within"] == simulation["final_within"] == 6
+    assert simulation["every_command_within"] == 4 and simulation["final_within"] == 5
     conf12 = [json.loads(p.read_text()) for p in (tmp_path / "runs" / "simulation" / "conf12").rglob("*.json")]
     # one conf12 log starts with Explore and tells the first command's gap; the other takes the folder's median
     assert sorted(r["first_gap_from_log"] for r in conf12) == [False, True]
@@ -160,7 +164,7 @@ def test_bad_logs_are_skipped_counted_and_named_once_each(tmp_path, capsys):
         assert re.search(r"map-16B_logRun_%s_\.txt:\d+: " % name, line) and reason in line
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 1 and summary["skipped"] == 3 and len(summary["skipped_logs"]) == 3
-    assert [p.name for p in (out / "runs").rglob("*.json")] == ["map-16B_logRun_N1_.json"]
+    assert [p.name for p in (out / "runs").rglob("*.json")] == ["map-16B_logRun_N0_.json"]
     assert not list(out.rglob(".*"))
 
 
@@ -370,3 +374,30 @@ def test_the_take_off_rule_checks_the_cell_after_the_first_against_the_strategy(
                 seg(E, 0, moves=[(7, 7), (6, 6)], takeoffs=1), seg(L, 0, landings=1),
                 seg(E, 0, moves=[(7, 7), (7, 7)], takeoffs=1)]    # one cell only: not counted
     assert replay.takeoff_rule(segments, "map-16A") == (1, 2)
+
+
+def test_take_off_cases_tell_the_approach_and_which_border_was_crossed_first():
+    E, L, I = int(Action.EXPLORE), int(Action.LAND), int(Action.INSPECT)
+    seg = replay.Segment
+    # map-16A, nothing explored: from [7, 7] the strategy takes [6, 7]; from [7, 8] (the first cell's row, the
+    # origin's column: the row border crossed first) [6, 8]; from [8, 7] [8, 6]
+    segments = [seg(E, 0, moves=[(7, 7), (3, 5)], takeoffs=1), seg(L, 0, landings=1),        # approach from [3, 5]
+                seg(E, 0, moves=[(7, 7), (7, 7), (6, 8)], takeoffs=1), seg(I, 0), seg(L, 0, landings=1),
+                seg(E, 0, moves=[(7, 7), (6, 7)], takeoffs=1), seg(L, 0, landings=1),       # approach from [6, 7]
+                seg(E, 0, moves=[(9, 7), (8, 6)], takeoffs=1)]                               # approach from [6, 7]
+    first, second, third = replay.takeoff_cases(segments, "map-16A")
+    # [3, 5] is 5 rows and 3 columns from the origin towards [7, 7]: (5 - 3) / sqrt(34)
+    assert first.approach == (3, 5) and first.first == (7, 7) and first.repeats == 2
+    assert first.since == (L, E) and not first.following and first.crossed == "row"
+    assert first.asymmetry == pytest.approx(2 / 34 ** 0.5) and replay.asymmetry_bin(first.asymmetry) == "+0.5"
+    assert second.approach == (6, 8) and second.since == (I, L, E) and second.following and second.crossed is None
+    assert second.asymmetry == pytest.approx(1.0)   # [6, 8]: straight along the rows towards [7, 7]
+    # [9, 7] is a row the other way: [6, 7] lies 2 rows away from it (-2) and a column towards it (+1)
+    assert third.approach == (6, 7) and third.first == (9, 7) and third.asymmetry == pytest.approx(-3 / 5 ** 0.5)
+    assert not third.following and third.crossed == "col"
+    assert replay.takeoff_bins([first, second, third]) == {"+0.5": [1, 0, 1], "+1.0": [1, 1, 0], "-1.5": [1, 0, 1]}
+    assert replay.takeoff_rule(segments, "map-16A") == (1, 3)
+    # the same logged situation twice with both outcomes, once alone (not counted: groups of 3 or more)
+    a, b = ("map-16A",) + first.situation, ("map-16A",) + second.situation
+    outcomes = replay.same_situation_outcomes([(a, True), (a, False), (a, True), (a, True), (b, False)])
+    assert outcomes == {"groups": 1, "cases": 4, "majority": 3, "groups_with_both": 1}

@@ -1,6 +1,7 @@
 """The 2022 execution (execution: as_run): the behaviours the 2022 logs show, on the emulated vehicle and a test
 clock at the preset's 50 Hz (no ROS, no wall time)."""
 import dataclasses
+import math
 
 import pytest
 
@@ -142,6 +143,37 @@ def test_stay_on_ground_when_low_only_checks_and_hover_from_the_ground_takes_off
     h.run(8)
     assert h.executor.takeoffs == 1 and h.executor.flight_state == FlightState.HOVERING
     assert h.position[2] == pytest.approx(1.2, abs=0.3)
+
+
+def test_a_cancel_after_the_goal_finished_leaves_the_setpoint_where_the_goal_ended():
+    # actionlib passes a cancel to spar only for an active goal: the take-off converges 0.25 m under the take-off
+    # height, and the Hover's cancel after it does not stop the climb (2022: the Explore after such a Hover commands
+    # its first cell 4 times, as a run's first Explore does, in 449 of 485 simulation logs)
+    h = Harness()
+    h.command(Action.HOVER)
+    assert h.run(10, until=lambda h: "takeoff_complete" in h.kinds())
+    assert h.position[2] < AS_RUN.altitudes.explore_m - 0.1   # converged, still climbing
+    h.run(8)
+    assert h.executor.flight_state == FlightState.HOVERING
+    assert h.position[2] == pytest.approx(AS_RUN.altitudes.explore_m, abs=0.02)
+    # Hover after Inspect's descent (it converges 0.25 m above the inspect height) goes on down to it: "Hover after
+    # Inspect stays at 0.7 m"
+    h.command(Action.INSPECT)
+    h.run(0.1)
+    assert h.run(10, until=lambda h: h.executor.spar.goal.status == "succeeded")
+    assert h.position[2] > AS_RUN.altitudes.inspect_m + 0.1
+    h.command(Action.HOVER)
+    h.run(8)
+    assert h.position[2] == pytest.approx(AS_RUN.altitudes.inspect_m, abs=0.02)
+    # a cancel while a goal is active stops the UAV where it is (the move is skipped, as before)
+    h.command(Action.EXPLORE)
+    assert h.run(10, until=lambda h: h.events[-1]["event"] == "moving_to_cell")
+    h.run(0.4)
+    h.command(Action.HOVER)
+    h.run(0.1)
+    stopped = h.position
+    h.run(8)
+    assert h.last("goal_skipped") and math.dist(h.position, stopped) < 0.1
 
 
 def test_hover_during_the_explore_take_off_takes_off_a_second_time():

@@ -182,6 +182,8 @@ class RunComparison:
     parting: Optional[Tuple[int, str, str]] = None   # where the paths part (where_paths_part)
     transitions: Dict[str, int] = dataclasses.field(default_factory=dict)  # segments up to there, by transition
     takeoff_rule: Dict[str, Tuple[int, int]] = dataclasses.field(default_factory=dict)  # "2022", "replay"
+    takeoff_bins: Dict[str, Dict[str, List[int]]] = dataclasses.field(default_factory=dict)  # takeoff_bins by side
+    takeoff_cases_2022: List[TakeoffCase] = dataclasses.field(default_factory=list)  # takeoff_cases of the log
 
     @property
     def after_fit_within(self) -> bool:
@@ -210,6 +212,9 @@ class RunComparison:
                                                                             self.parting)),
                   "segments_by_transition": self.transitions,
                   "takeoff_next_cell_as_strategy": {k: list(v) for k, v in self.takeoff_rule.items()},
+                  "takeoff_by_approach": self.takeoff_bins,
+                  "takeoff_situations_2022": [[_jsonable(c.approach), list(c.since), list(c.first), c.repeats,
+                                               c.following] for c in self.takeoff_cases_2022],
                   "after_fit_within_one_cell": self.after_fit_within,
                   "final_within_one_cell": self.final_within,
                   "explored_final_pct": {"2022": round(self.logged_final * pct, 2),
@@ -257,13 +262,15 @@ def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float
     gaps = [abs(a - b) for a, b in zip(explored_logged, explored_ours)]
     first_gap = next((k for k, gap in enumerate(gaps) if gap > TOLERANCE_CELLS), None)
     parting, transitions = where_paths_part(logged, ours)
-    rule = {"2022": takeoff_rule(logged, run.map_name), "replay": takeoff_rule(ours, run.map_name)}
+    cases = {"2022": takeoff_cases(logged, run.map_name), "replay": takeoff_cases(ours, run.map_name)}
+    rule = {side: (sum(c.following for c in v), len(v)) for side, v in cases.items()}
+    bins = {side: takeoff_bins(v) for side, v in cases.items()}
     return RunComparison(
         run.source, run.map_name, run.place, n, run.explorable, first_gap_s, first_gap_from_log, run.explored_final,
         ours_final, max(gaps), first_gap, _first_divergence(logged, ours),
         sum(s.takeoffs for s in logged), sum(s.takeoffs for s in ours), sum(s.landings for s in logged),
         sum(s.landings for s in ours), explored_logged, explored_ours, fitted_commands,
-        dict(collections.Counter(release)), parting, transitions, rule)
+        dict(collections.Counter(release)), parting, transitions, rule, bins, cases["2022"])
 
 
 def _distinct(moves: Sequence[Cell], after: Optional[Cell] = None) -> List[Cell]:
@@ -303,27 +310,115 @@ def _grid(map_name: str):
     return load_map(map_name)
 
 
-def takeoff_rule(segments: Sequence[Segment], map_name: str) -> Tuple[int, int]:
-    """After every take-off but a run's first: (how many times the cell moved to after the first cell, however
-    often that was commanded, is the one the as-run strategy gives from the first cell with the cells explored by
-    then, the take-offs followed by moves to two cells or more). Where the UAV is measured when it plans after
-    the first cell decides it; the 2022 logs show how often it was in that first cell."""
+@dataclasses.dataclass(frozen=True)
+class TakeoffCase:
+    """One take-off but a run's first, followed by moves to two cells or more (see :func:`takeoff_cases`)."""
+
+    approach: Optional[Cell]       # the last cell moved to before it (where the UAV flew to the landing from)
+    since: Tuple[int, ...]         # the commands after that move's segment (the last three), this one included
+    first: Cell                    # the first cell moved to after the take-off
+    repeats: int                   # how many times in a row it was commanded
+    following: bool                # the next cell is the one the as-run strategy gives from the first cell
+    asymmetry: Optional[float]     # see takeoff_cases; None unless the first move is diagonal after an approach
+    crossed: Optional[str]         # when not following: "row", "col" or "none", the pose cell the next one fits
+
+    @property
+    def situation(self) -> Tuple[Any, ...]:
+        """What the log tells of it: the approach, the commands since, the first cell and its repeats."""
+        return (self.approach, self.since, self.first, self.repeats)
+
+
+def takeoff_cases(segments: Sequence[Segment], map_name: str) -> List[TakeoffCase]:
+    """Every take-off but a run's first that is followed by moves to two cells or more.
+
+    ``following``: the cell moved to after the first cell (however often that was commanded) is the one the as-run
+    strategy gives from the first cell with the cells explored by then, i.e. the UAV was measured in the first
+    cell when it planned. After a landing at the map origin the first move is diagonal, and the UAV touched down
+    a little off the origin, towards the cell it flew to the landing from: ``asymmetry`` is how much more that
+    approach came along the row axis than along the column axis, towards the first cell, ``(dr_a dr_f - dc_a dc_f)
+    / |(dr_a, dc_a)|`` (``dr``, ``dc``: row and column offsets from the origin cell of the approach cell ``a`` and
+    of the first cell ``f``; the difference of the approach direction's two components, -1.41 to 1.41): positive,
+    the UAV crosses the first cell's row border first, negative its column border. ``crossed`` names the pose cell that gives the next cell when it is not the strategy's from
+    the first cell: ``row`` (first cell's row, origin's column), ``col``, or ``none`` (still the origin cell)."""
     from uav4pe_navigation.strategy import ExplorationMap, make_strategy
     strategy, grid_map = make_strategy("as_run"), _grid(map_name)
+    origin = grid_map.start_cell
     explored: List[Cell] = []
-    takeoffs = followed = total = 0
+    cases: List[TakeoffCase] = []
+    takeoffs = 0
+    approach: Optional[Cell] = None
+    since: List[int] = []
     for segment in segments:
+        since.append(segment.action)
         if segment.takeoffs and takeoffs:
             cells = _distinct(segment.moves)
             if len(cells) >= 2:
                 exploration = ExplorationMap(grid_map)
                 for cell in explored:
                     exploration.mark_reached(cell)
-                total += 1
-                followed += strategy.next_cell(exploration, cells[0]) == cells[1]
+                first, after = tuple(cells[0]), tuple(cells[1])
+                following = tuple(strategy.next_cell(exploration, first)) == after
+                crossed = None
+                if not following:
+                    poses = (("row", (first[0], origin[1])), ("col", (origin[0], first[1])), ("none", origin))
+                    crossed = next((name for name, pose in poses
+                                    if tuple(strategy.next_cell(exploration, pose)) == after), None)
+                asymmetry = None
+                fr, fc = first[0] - origin[0], first[1] - origin[1]
+                if approach is not None and abs(fr) == 1 and abs(fc) == 1:
+                    ar, ac = approach[0] - origin[0], approach[1] - origin[1]
+                    if ar or ac:
+                        asymmetry = (ar * fr - ac * fc) / (ar * ar + ac * ac) ** 0.5
+                repeats = sum(1 for _ in itertools.takewhile(lambda m: tuple(m) == first, segment.moves))
+                cases.append(TakeoffCase(approach, tuple(since[-3:]), first, repeats, following, asymmetry, crossed))
         takeoffs += segment.takeoffs
         explored += segment.newly_explored
-    return followed, total
+        if segment.moves:
+            approach = tuple(segment.moves[-1])
+            since = []
+    return cases
+
+
+def takeoff_rule(segments: Sequence[Segment], map_name: str) -> Tuple[int, int]:
+    """After every take-off but a run's first: (how many times the cell moved to after the first cell, however
+    often that was commanded, is the one the as-run strategy gives from the first cell with the cells explored by
+    then, the take-offs followed by moves to two cells or more). Where the UAV is measured when it plans after
+    the first cell decides it; the 2022 logs show how often it was in that first cell."""
+    cases = takeoff_cases(segments, map_name)
+    return sum(c.following for c in cases), len(cases)
+
+
+def asymmetry_bin(asymmetry: float) -> str:
+    """The half-unit bin of a :class:`TakeoffCase` asymmetry, e.g. "+1.0" (from "-1.5" to "+1.5")."""
+    return "%+.1f" % (round(asymmetry * 2.0) / 2.0)
+
+
+def takeoff_bins(cases: Sequence[TakeoffCase]) -> Dict[str, List[int]]:
+    """Per asymmetry bin: [take-offs, following the strategy, crossed on the approach's axis (row for a positive
+    asymmetry, col for a negative one)]."""
+    out: Dict[str, List[int]] = {}
+    for case in cases:
+        if case.asymmetry is None:
+            continue
+        row = out.setdefault(asymmetry_bin(case.asymmetry), [0, 0, 0])
+        row[0] += 1
+        row[1] += case.following
+        row[2] += case.crossed == ("row" if case.asymmetry > 0 else "col" if case.asymmetry < 0 else "?")
+    return out
+
+
+def same_situation_outcomes(cases: Iterable[Tuple[Tuple[Any, ...], bool]], min_cases: int = 3) -> Dict[str, int]:
+    """2022 against itself after take-offs: cases (situation, following the strategy), the situation being the map
+    and :attr:`TakeoffCase.situation`, grouped by situation; over the groups of at least ``min_cases``: how many
+    groups and cases, how many cases have their group's majority outcome, and how many groups saw both outcomes.
+    What the log tells of a take-off leaves this much of its outcome open."""
+    groups: Dict[Tuple[Any, ...], List[bool]] = collections.defaultdict(list)
+    for situation, following in cases:
+        groups[situation].append(bool(following))
+    kept = [v for v in groups.values() if len(v) >= min_cases]
+    return {"groups": len(kept), "cases": sum(len(v) for v in kept),
+            "majority": sum(max(sum(v), len(v) - sum(v)) for v in kept),
+            "groups_with_both": sum(1 for v in kept if 0 < sum(v) < len(v))}
 
 
 def _navigation_config(navigation: Any):
@@ -751,7 +846,8 @@ class ReplaySummary:
         kept = {k: record[k] for k in ("source", "type", "conf", "map", "commands", "every_command_within_one_cell",
                                        "final_within_one_cell", "after_fit_within_one_cell", "explored_final_pct",
                                        "takeoffs", "landings")}
-        for key in ("commands_released", "paths_part", "segments_by_transition", "takeoff_next_cell_as_strategy"):
+        for key in ("commands_released", "paths_part", "segments_by_transition", "takeoff_next_cell_as_strategy",
+                    "takeoff_by_approach", "takeoff_situations_2022"):
             kept[key] = record[key]
         self.comparisons.append(kept)
 
@@ -801,6 +897,28 @@ class ReplaySummary:
                 sums[side][1] += total
         return out
 
+    def takeoff_approach(self) -> Dict[str, Dict[str, Dict[str, List[int]]]]:
+        """Per run type and side ("2022", "replay"), :func:`takeoff_bins` summed over the runs."""
+        out: Dict[str, Dict[str, Dict[str, List[int]]]] = {}
+        for record in self.comparisons:
+            sides = out.setdefault(record["type"], {"2022": {}, "replay": {}})
+            for side, bins in record.get("takeoff_by_approach", {}).items():
+                for label, counts in bins.items():
+                    row = sides[side].setdefault(label, [0, 0, 0])
+                    for i, n in enumerate(counts):
+                        row[i] += n
+        return out
+
+    def takeoff_situations(self) -> Dict[str, Dict[str, int]]:
+        """Per run type, :func:`same_situation_outcomes` over the 2022 take-offs of every run."""
+        cases: Dict[str, List[Tuple[Tuple[Any, ...], bool]]] = collections.defaultdict(list)
+        for record in self.comparisons:
+            for approach, since, first, repeats, following in record.get("takeoff_situations_2022", ()):
+                situation = (record["map"], None if approach is None else tuple(approach), tuple(since),
+                             tuple(first), repeats)
+                cases[record["type"]].append((situation, following))
+        return {kind: same_situation_outcomes(v) for kind, v in sorted(cases.items())}
+
     def to_json(self) -> str:
         return json.dumps({"tolerance_cells": TOLERANCE_CELLS, "timing": self.timing,
                            "commands_released": self.released(), "runs": len(self.comparisons),
@@ -812,6 +930,8 @@ class ReplaySummary:
                                                 for k, v in self.groups(("type", "conf", "map"))],
                            "self_agreement_2022": self.agreement(),
                            "paths_part": self.partings(), "takeoff_next_cell_as_strategy": self.takeoff_rules(),
+                           "takeoff_by_approach": self.takeoff_approach(),
+                           "takeoff_same_situation_2022": self.takeoff_situations(),
                            "identical_command_groups": self.identical_groups()},
                           indent=1) + "\n"
 
@@ -865,6 +985,35 @@ class ReplaySummary:
             for kind, sides in sorted(rules.items()):
                 lines.append("- %s: 2022 %s, replay %s" % (kind, _share(*sides["2022"]), _share(*sides["replay"])))
             lines.append("")
+        approach = self.takeoff_approach()
+        if any(sides["2022"] or sides["replay"] for sides in approach.values()):
+            lines += ["The same take-offs after a landing at the origin (a diagonal first move), by the approach: how "
+                      "much more the UAV flew to the landing along the row axis than along the column axis, towards "
+                      "the first cell (the difference of the approach direction's two components, -1.41 to 1.41, "
+                      "see takeoff_cases; positive: it touches down off the origin towards the first cell's row "
+                      "border and crosses that border first). Following: the next cell is the strategy's from the "
+                      "first cell; approach's axis: it is the strategy's from the cell across that border only "
+                      "(the UAV measured there).", "",
+                      "| type | asymmetry | 2022 take-offs | following | approach's axis | replay take-offs | "
+                      "following | approach's axis |", "|---|---|---:|---:|---:|---:|---:|---:|"]
+            order = float
+            for kind, sides in sorted(approach.items()):
+                for label in sorted(set(sides["2022"]) | set(sides["replay"]), key=order):
+                    a, b = sides["2022"].get(label, [0, 0, 0]), sides["replay"].get(label, [0, 0, 0])
+                    lines.append("| %s | %s | %d | %s | %d | %d | %s | %d |" % (
+                        kind, label, a[0], _pct(a[1], a[0]), a[2], b[0], _pct(b[1], b[0]), b[2]))
+            lines.append("")
+        same = {k: v for k, v in self.takeoff_situations().items() if v["groups"]}
+        if same:
+            lines += ["2022 against itself after take-offs: take-offs of one map in the same logged situation (the "
+                      "cell the UAV last moved to before it, the commands since, the first cell after it and how "
+                      "often that was commanded), in groups of 3 or more; the share with their group's majority "
+                      "outcome (following the strategy or not) bounds how often any replay can follow the log "
+                      "there.", ""]
+            for kind, v in same.items():
+                lines.append("- %s: %d groups, %d take-offs, %s with the majority outcome; %d groups saw both" % (
+                    kind, v["groups"], v["cases"], _share(v["majority"], v["cases"]), v["groups_with_both"]))
+            lines.append("")
         return lines
 
     def _agreement_markdown(self) -> List[str]:
@@ -897,6 +1046,10 @@ class ReplaySummary:
                     g["one_trajectory_can_match"], g["replay_matched"]))
             lines.append("")
         return lines
+
+
+def _pct(part: int, whole: int) -> str:
+    return "%d (%.0f %%)" % (part, 100.0 * part / whole) if whole else "0"
 
 
 def _share(part: int, whole: int) -> str:

@@ -20,9 +20,12 @@ simulation logs):
    times; glued "Going to a safe zone... explore_state, Skipping command").
 3. **The flight goals of spar** (the QUTAS flight action server, 20 Hz): a straight line from the pose when the
    goal arrives to the goal at the goal's speed, success once the line is done and the UAV within 0.25 m (3-D);
-   a cancel holds the current position; while it does not see the UAV armed in OFFBOARD (1 Hz state messages)
-   it aborts every goal. Take-off: set OFFBOARD, arm, wait 3 s ("Takeoff in progress..."), climb at 1 m/s for the
-   height difference, then hold until converged.
+   a cancel holds the current position, but only that of an active goal (actionlib passes a cancel to spar only
+   then): a cancel after the goal finished leaves the setpoint where it ended, so a Hover after a take-off
+   climbs on to the take-off height (the Explore after it commands its first cell 4 times, as a run's first
+   Explore does: 449 of 485 such Explores) and a Hover after Inspect goes on down to 0.7 m; while spar does not
+   see the UAV armed in OFFBOARD (1 Hz state messages) it aborts every goal. Take-off: set OFFBOARD, arm, wait
+   3 s ("Takeoff in progress..."), climb at 1 m/s for the height difference, then hold until converged.
 4. **Land flew to the safe landing position**, the map origin (cell [8, 8]), whatever the nearest safe cell,
    descended with a goal to the ground and disarmed as soon as that goal converged, 0.25 m up ("Going to a safe
    zone... ", "Landing...", "Request arm_disarm Result: False.", "Landed.").
@@ -114,8 +117,10 @@ class SparModel:
         return goal
 
     def cancel(self, vs: VehicleState) -> None:
-        self._stop(vs)
+        """A client's cancel: actionlib calls spar's preempt callback only for an active goal, so a cancel after the
+        goal has finished changes nothing and the setpoint stays where that goal ended."""
         if self.goal is not None and self.goal.status == ACTIVE:
+            self._stop(vs)
             self.goal.status = ABORTED
 
     def _stop(self, vs: VehicleState) -> None:
@@ -149,7 +154,9 @@ class SparModel:
                 if math.sqrt((px - ex) ** 2 + (py - ey) ** 2 + (pz - ez) ** 2) <= self.radius:
                     goal.status = SUCCEEDED
         if self.running and not self._mav_ok:
-            self.cancel(vs)  # "Disarm detected!": the server stops until the UAV is armed in OFFBOARD again
+            self._stop(vs)  # "Disarm detected!": the server stops until the UAV is armed in OFFBOARD again
+            if goal is not None and goal.status == ACTIVE:
+                goal.status = ABORTED
             self.running = False
         elif not self.running:
             self._stop(vs)
