@@ -39,7 +39,10 @@ driven identically up to command K, so they differ there only by the 2022 simula
 timing, the emulator's state); the summary gives, per range of K, the share of such pairs whose explored cells
 stay within the tolerance of each other at every shared command, beside the share of the same run prefixes that
 our replay matches. :func:`best_single_match` gives, for runs that received identical commands throughout, how
-many of them a single trajectory (any replay) could match at every command.
+many of them a single trajectory (any replay) could match at every command. After each take-off but a run's first,
+:func:`takeoff_cases` records the logged situation (the cell the UAV last flew from, the commands since, the first
+cell and its repeats) and whether the next cell is the as-run strategy's from the first cell;
+:func:`same_situation_outcomes` counts how often 2022 itself took both outcomes from one logged situation.
 """
 from __future__ import annotations
 
