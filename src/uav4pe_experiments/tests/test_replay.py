@@ -332,6 +332,15 @@ def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(t
     assert sum(row["parted"] for row in summary["paths_part"]) == parted
     rules = summary["takeoff_next_cell_as_strategy"]["simulation"]
     assert 0 <= rules["2022"][0] <= rules["2022"][1] and rules["2022"][1] > 0
+    # the same take-offs by approach: a subset of them (a diagonal first move after an approach), per side
+    approach = summary["takeoff_by_approach"]["simulation"]
+    for side in ("2022", "replay"):
+        binned = list(approach[side].values())
+        assert binned and sum(n for n, _, _ in binned) <= rules[side][1]
+        assert all(0 <= following + axis <= n for n, following, axis in binned)
+    assert "by the approach" in (tmp_path / "summary.md").read_text()
+    assert set(summary["takeoff_same_situation_2022"]["simulation"]) == {"groups", "cases", "majority",
+                                                                        "groups_with_both"}
     assert "## Where the paths part" in (tmp_path / "summary.md").read_text()
 
 

@@ -192,7 +192,8 @@ class RunComparison:
     def after_fit_within(self) -> bool:
         """Within the tolerance at every command after the fitted ones, and at the end (the held-out part)."""
         return all(abs(a - b) <= TOLERANCE_CELLS for a, b in
-                   zip(self.explored_logged[self.fitted_commands + 1:], self.explored_replayed[self.fitted_commands + 1:]))
+                   zip(self.explored_logged[self.fitted_commands + 1:],
+                       self.explored_replayed[self.fitted_commands + 1:]))
 
     @property
     def every_command_within(self) -> bool:
@@ -341,8 +342,9 @@ def takeoff_cases(segments: Sequence[Segment], map_name: str) -> List[TakeoffCas
     approach came along the row axis than along the column axis, towards the first cell, ``(dr_a dr_f - dc_a dc_f)
     / |(dr_a, dc_a)|`` (``dr``, ``dc``: row and column offsets from the origin cell of the approach cell ``a`` and
     of the first cell ``f``; the difference of the approach direction's two components, -1.41 to 1.41): positive,
-    the UAV crosses the first cell's row border first, negative its column border. ``crossed`` names the pose cell that gives the next cell when it is not the strategy's from
-    the first cell: ``row`` (first cell's row, origin's column), ``col``, or ``none`` (still the origin cell)."""
+    the UAV crosses the first cell's row border first, negative its column border. ``crossed`` names the pose
+    cell that gives the next cell when it is not the strategy's from the first cell: ``row`` (the first cell's
+    row, the origin's column), ``col``, or ``none`` (still the origin cell)."""
     from uav4pe_navigation.strategy import ExplorationMap, make_strategy
     strategy, grid_map = make_strategy("as_run"), _grid(map_name)
     origin = grid_map.start_cell
@@ -999,9 +1001,8 @@ class ReplaySummary:
                       "(the UAV measured there).", "",
                       "| type | asymmetry | 2022 take-offs | following | approach's axis | replay take-offs | "
                       "following | approach's axis |", "|---|---|---:|---:|---:|---:|---:|---:|"]
-            order = float
             for kind, sides in sorted(approach.items()):
-                for label in sorted(set(sides["2022"]) | set(sides["replay"]), key=order):
+                for label in sorted(set(sides["2022"]) | set(sides["replay"]), key=float):
                     a, b = sides["2022"].get(label, [0, 0, 0]), sides["replay"].get(label, [0, 0, 0])
                     lines.append("| %s | %s | %d | %s | %d | %d | %s | %d |" % (
                         kind, label, a[0], _pct(a[1], a[0]), a[2], b[0], _pct(b[1], b[0]), b[2]))
@@ -1011,8 +1012,8 @@ class ReplaySummary:
             lines += ["2022 against itself after take-offs: take-offs of one map in the same logged situation (the "
                       "cell the UAV last moved to before it, the commands since, the first cell after it and how "
                       "often that was commanded), in groups of 3 or more; the share with their group's majority "
-                      "outcome (following the strategy or not) bounds how often any replay can follow the log "
-                      "there.", ""]
+                      "outcome (following the strategy or not) is about as often as any replay can follow the log "
+                      "there, the log telling no more of them.", ""]
             for kind, v in same.items():
                 lines.append("- %s: %d groups, %d take-offs, %s with the majority outcome; %d groups saw both" % (
                     kind, v["groups"], v["cases"], _share(v["majority"], v["cases"]), v["groups_with_both"]))
@@ -1113,9 +1114,9 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
     estimates its first-command gap, giving each experiment folder's median for the logs that do not tell theirs);
     the second (over ``sources_again()`` when given, else the same, re-iterable, sources) replays and compares, in
     ``workers`` processes, with the commands timed by ``timing`` (see :func:`replay_run`). A log that cannot be
-    read is reported once through ``on_skip`` (a line naming the file and line) and counted in the summary. With ``out_dir``, each run's comparison goes to
-    ``<out>/runs/<type>/<conf>/<Exp>/<map>/<log>.json`` (written atomically) and the summary to
-    ``<out>/summary.json`` and ``summary.md``.
+    read is reported once through ``on_skip`` (a line naming the file and line) and counted in the summary.
+    With ``out_dir``, each run's comparison goes to ``<out>/runs/<type>/<conf>/<Exp>/<map>/<log>.json`` (written
+    atomically) and the summary to ``<out>/summary.json`` and ``summary.md``.
     """
     if first_gap not in ("fit", "estimate"):
         raise ValueError("first_gap must be 'fit' or 'estimate', not %r" % (first_gap,))
