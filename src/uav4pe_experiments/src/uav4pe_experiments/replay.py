@@ -267,7 +267,7 @@ def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float
     first_gap = next((k for k, gap in enumerate(gaps) if gap > TOLERANCE_CELLS), None)
     parting, transitions = where_paths_part(logged, ours)
     cases = {"2022": takeoff_cases(logged, run.map_name), "replay": takeoff_cases(ours, run.map_name)}
-    rule = {side: (sum(c.following for c in v), len(v)) for side, v in cases.items()}
+    rule = {side: _following(v) for side, v in cases.items()}
     bins = {side: takeoff_bins(v) for side, v in cases.items()}
     return RunComparison(
         run.source, run.map_name, run.place, n, run.explorable, first_gap_s, first_gap_from_log, run.explored_final,
@@ -389,7 +389,10 @@ def takeoff_rule(segments: Sequence[Segment], map_name: str) -> Tuple[int, int]:
     often that was commanded, is the one the as-run strategy gives from the first cell with the cells explored by
     then, the take-offs followed by moves to two cells or more). Where the UAV is measured when it plans after
     the first cell decides it; the 2022 logs show how often it was in that first cell."""
-    cases = takeoff_cases(segments, map_name)
+    return _following(takeoff_cases(segments, map_name))
+
+
+def _following(cases: Sequence[TakeoffCase]) -> Tuple[int, int]:
     return sum(c.following for c in cases), len(cases)
 
 
@@ -406,9 +409,10 @@ def takeoff_bins(cases: Sequence[TakeoffCase]) -> Dict[str, List[int]]:
         if case.asymmetry is None:
             continue
         row = out.setdefault(asymmetry_bin(case.asymmetry), [0, 0, 0])
+        axis = "row" if case.asymmetry > 0 else "col" if case.asymmetry < 0 else None
         row[0] += 1
         row[1] += case.following
-        row[2] += case.crossed == ("row" if case.asymmetry > 0 else "col" if case.asymmetry < 0 else "?")
+        row[2] += axis is not None and case.crossed == axis
     return out
 
 
