@@ -92,3 +92,45 @@ def test_rviz_fits_a_custom_map_at_its_own_start_cell(rospy_node, spawn, tmp_pat
     # the legend's swatches right of the map: green, red and yellow among them
     for colour in ("green", "red", "yellow"):
         assert np.count_nonzero(masks[colour][:, gx.max() + 5:]) > 50, colour
+
+
+@pytest.mark.skipif(shutil.which("rviz") is None or shutil.which("Xvfb") is None, reason="rviz/Xvfb not installed")
+def test_an_x_server_lost_under_rviz_is_retried_on_a_new_display(rospy_node, spawn, tmp_path, monkeypatch, capfd):
+    """The first Xvfb is stopped as soon as it answers (as when another server's shutdown takes its socket): rviz
+    cannot connect, the attempt is repeated on a new display and the picture is still taken."""
+    import signal
+
+    from uav4pe_environments import rviz_screenshot
+    from uav4pe_environments.processes import stop_group
+    started = []
+    real_start = rviz_screenshot._start_xvfb
+
+    def start_then_lose_the_first(width, height):
+        proc, display = real_start(width, height)
+        started.append(display)
+        if len(started) == 1:
+            stop_group(proc, signal.SIGTERM)
+        return proc, display
+
+    monkeypatch.setattr(rviz_screenshot, "_start_xvfb", start_then_lose_the_first)
+    spawn(sys.executable, os.path.join(HERE, "viz_publisher.py"), "map-16A")
+    image = rviz_screenshot.take_screenshot(tmp_path / "rviz.png", timeout_s=90)
+    assert len(started) == 2 and (tmp_path / "rviz.png").is_file()
+    assert "trying again on a new display" in capfd.readouterr().err
+    b, g, r = (image[..., i].astype(int) for i in range(3))
+    assert np.count_nonzero((g > 120) & (g > r + 60) & (g > b + 60)) > 12 * 1000   # the map is drawn
+
+
+def test_a_display_that_never_answers_is_not_retried_forever(monkeypatch, tmp_path):
+    from uav4pe_environments import rviz_screenshot
+    calls = []
+
+    def lost(width, height):
+        calls.append(1)
+        raise rviz_screenshot.DisplayLost("Xvfb on :99 exited with status 1")
+
+    monkeypatch.setattr(rviz_screenshot, "_start_xvfb", lost)
+    monkeypatch.setattr(rviz_screenshot.shutil, "which", lambda tool: "/usr/bin/" + tool)
+    with pytest.raises(RuntimeError, match="gave up after 3 attempts"):
+        rviz_screenshot.take_screenshot(tmp_path / "rviz.png", timeout_s=30)
+    assert len(calls) == 3 and not (tmp_path / "rviz.png").exists()
