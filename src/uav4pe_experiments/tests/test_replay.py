@@ -342,6 +342,24 @@ def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(t
     assert set(summary["takeoff_same_situation_2022"]["simulation"]) == {"groups", "cases", "majority",
                                                                         "groups_with_both"}
     assert "## Where the paths part" in (tmp_path / "summary.md").read_text()
+    # how often a cell is commanded in a row: every run's moves, per side, summed over the runs; the 2022 side is
+    # the log's moves
+    simulation_records = [r for r in records.values() if r["type"] == "simulation"]
+    for side in ("2022", "replay"):
+        for key in ("cell_repeats", "takeoff_first_cell_repeats"):
+            summed = {}
+            for record in simulation_records:
+                for k, n in record[key][side].items():
+                    summed[k] = summed.get(k, 0) + n
+            assert summary[key]["simulation"][side] == summed
+        takeoffs = summary["takeoff_first_cell_repeats"]["simulation"][side]
+        assert sum(takeoffs.values()) == sum(n for n, _, _ in approach[side].values())
+    for record in simulation_records:
+        logged = replay.logged_segments(navlog.read_log(record["source"]))
+        histogram = record["cell_repeats"]["2022"]
+        assert sum(int(k) * n for k, n in histogram.items()) == sum(len(s.moves) for s in logged) > 0
+    assert summary["cell_repeats"]["simulation"]["2022"] != summary["cell_repeats"]["simulation"]["replay"]
+    assert "## How often a cell is commanded in a row" in (tmp_path / "summary.md").read_text()
 
 
 @pytest.mark.parametrize("args, message", [(["--timing", "later"], "--timing"),
@@ -371,6 +389,22 @@ def test_where_the_paths_part_counts_a_re_commanded_cell_once():
     assert replay.where_paths_part(logged, other)[0] == (2, "Inspect -> Explore", "other cell")
     shorter = same[:2] + [seg(E, 1, moves=[(6, 6)])]
     assert replay.where_paths_part(logged, shorter)[0] == (2, "Inspect -> Explore", "a move more or less")
+
+
+def test_cell_repeats_count_each_cell_commanded_in_a_row_over_the_whole_run():
+    E, H = int(Action.EXPLORE), int(Action.HOVER)
+    seg = replay.Segment
+    segments = [seg(E, 0, moves=[(7, 7)] * 4 + [(7, 6), (6, 6), (6, 6)]),
+                seg(H, 0),                                   # no moves: the cell before and after is one run
+                seg(E, 0, moves=[(6, 6), (6, 5)] + [(5, 5)] * 9),
+                seg(E, 0, moves=[(5, 5), (7, 6)])]           # [7, 6] again, later: a run of its own
+    assert replay.cell_repeats(segments) == {1: 3, 3: 1, 4: 1, 10: 1}
+    assert replay.cell_repeats([]) == {}
+    cases = [replay.TakeoffCase((3, 5), (E,), (7, 7), 4, True, 0.3, None),
+             replay.TakeoffCase((3, 5), (E,), (7, 7), 5, False, -0.1, "none"),
+             replay.TakeoffCase((3, 5), (E,), (7, 7), 4, True, 1.2, None),
+             replay.TakeoffCase(None, (H,), (7, 8), 10, True, None, None)]   # not after a landing's approach
+    assert replay.takeoff_repeats(cases) == {4: 2, 5: 1}
 
 
 def test_the_take_off_rule_checks_the_cell_after_the_first_against_the_strategy():

@@ -66,6 +66,7 @@ TOLERANCE_CELLS = 1
 STEP_KINDS = frozenset(STEP_EVENTS.values())
 MIN_FIRST_GAP_S = 0.1
 FIT_COMMANDS = 8   # the commands after the first whose starts fit the first command's lead (see fit_first_gap)
+REPEAT_COLUMNS = 12   # the repeat tables' last column counts this many times in a row or more
 FIT_STEP_S = 0.25
 LOG_ORDER_WINDOW_S = 2.0   # how far from the planner's grid LogOrderRelease may move a command (see its docstring)
 TIMINGS = ("grid", "log-order")
@@ -187,6 +188,8 @@ class RunComparison:
     takeoff_rule: Dict[str, Tuple[int, int]] = dataclasses.field(default_factory=dict)  # "2022", "replay"
     takeoff_bins: Dict[str, Dict[str, List[int]]] = dataclasses.field(default_factory=dict)  # takeoff_bins by side
     takeoff_cases_2022: List[TakeoffCase] = dataclasses.field(default_factory=list)  # takeoff_cases of the log
+    cell_repeats: Dict[str, Dict[int, int]] = dataclasses.field(default_factory=dict)  # by side
+    takeoff_repeats: Dict[str, Dict[int, int]] = dataclasses.field(default_factory=dict)  # by side
 
     @property
     def after_fit_within(self) -> bool:
@@ -219,6 +222,9 @@ class RunComparison:
                   "takeoff_by_approach": self.takeoff_bins,
                   "takeoff_situations_2022": [[_jsonable(c.approach), list(c.since), list(c.first), c.repeats,
                                                c.following] for c in self.takeoff_cases_2022],
+                  "cell_repeats": {side: {str(k): n for k, n in v.items()} for side, v in self.cell_repeats.items()},
+                  "takeoff_first_cell_repeats": {side: {str(k): n for k, n in v.items()}
+                                                 for side, v in self.takeoff_repeats.items()},
                   "after_fit_within_one_cell": self.after_fit_within,
                   "final_within_one_cell": self.final_within,
                   "explored_final_pct": {"2022": round(self.logged_final * pct, 2),
@@ -274,7 +280,9 @@ def compare(run: LoggedRun, events: Sequence[Dict[str, Any]], first_gap_s: float
         ours_final, max(gaps), first_gap, _first_divergence(logged, ours),
         sum(s.takeoffs for s in logged), sum(s.takeoffs for s in ours), sum(s.landings for s in logged),
         sum(s.landings for s in ours), explored_logged, explored_ours, fitted_commands,
-        dict(collections.Counter(release)), parting, transitions, rule, bins, cases["2022"])
+        dict(collections.Counter(release)), parting, transitions, rule, bins, cases["2022"],
+        {"2022": cell_repeats(logged), "replay": cell_repeats(ours)},
+        {side: takeoff_repeats(v) for side, v in cases.items()})
 
 
 def _distinct(moves: Sequence[Cell], after: Optional[Cell] = None) -> List[Cell]:
@@ -394,6 +402,26 @@ def takeoff_rule(segments: Sequence[Segment], map_name: str) -> Tuple[int, int]:
 
 def _following(cases: Sequence[TakeoffCase]) -> Tuple[int, int]:
     return sum(c.following for c in cases), len(cases)
+
+
+def cell_repeats(segments: Sequence[Segment]) -> Dict[int, int]:
+    """How many times in a row each cell was commanded ("Moving to un-explored cell" for the same cell, one move
+    after the other, over the whole run whatever the commands between): {times in a row: how often}. The 2022 node
+    planned again from the cell under the measured position after every goal, and a goal converges within 0.25 m
+    (a cell), so a cell that reaching it does not change (safe, or explored already: the way across the map) is
+    commanded again until the UAV is measured in it: how many times measures how fast the UAV crossed a cell
+    border, move by move (``sum(k * n)`` is the run's moves)."""
+    out: Dict[int, int] = collections.Counter()
+    moves = [tuple(m) for segment in segments for m in segment.moves]
+    for _cell, group in itertools.groupby(moves):
+        out[sum(1 for _ in group)] += 1
+    return dict(sorted(out.items()))
+
+
+def takeoff_repeats(cases: Sequence[TakeoffCase]) -> Dict[int, int]:
+    """Of the take-offs after a landing at the origin (those with an approach asymmetry, see :func:`takeoff_cases`):
+    how many times in a row the first cell was commanded, {times: take-offs}."""
+    return dict(sorted(collections.Counter(c.repeats for c in cases if c.asymmetry is not None).items()))
 
 
 def asymmetry_bin(asymmetry: float) -> str:
@@ -856,7 +884,7 @@ class ReplaySummary:
                                        "final_within_one_cell", "after_fit_within_one_cell", "explored_final_pct",
                                        "takeoffs", "landings")}
         for key in ("commands_released", "paths_part", "segments_by_transition", "takeoff_next_cell_as_strategy",
-                    "takeoff_by_approach", "takeoff_situations_2022"):
+                    "takeoff_by_approach", "takeoff_situations_2022", "cell_repeats", "takeoff_first_cell_repeats"):
             kept[key] = record[key]
         self.comparisons.append(kept)
 
@@ -918,6 +946,17 @@ class ReplaySummary:
                         row[i] += n
         return out
 
+    def repeats(self, key: str = "cell_repeats") -> Dict[str, Dict[str, Dict[int, int]]]:
+        """Per run type and side, a repeat histogram summed over the runs: ``key`` "cell_repeats"
+        (:func:`cell_repeats`) or "takeoff_first_cell_repeats" (:func:`takeoff_repeats`)."""
+        out: Dict[str, Dict[str, Dict[int, int]]] = {}
+        for record in self.comparisons:
+            sides = out.setdefault(record["type"], {"2022": {}, "replay": {}})
+            for side, histogram in record.get(key, {}).items():
+                for k, n in histogram.items():
+                    sides[side][int(k)] = sides[side].get(int(k), 0) + n
+        return {kind: {side: dict(sorted(h.items())) for side, h in sides.items()} for kind, sides in out.items()}
+
     def takeoff_situations(self) -> Dict[str, Dict[str, int]]:
         """Per run type, :func:`same_situation_outcomes` over the 2022 take-offs of every run."""
         cases: Dict[str, List[Tuple[Tuple[Any, ...], bool]]] = collections.defaultdict(list)
@@ -941,6 +980,8 @@ class ReplaySummary:
                            "paths_part": self.partings(), "takeoff_next_cell_as_strategy": self.takeoff_rules(),
                            "takeoff_by_approach": self.takeoff_approach(),
                            "takeoff_same_situation_2022": self.takeoff_situations(),
+                           "cell_repeats": self.repeats("cell_repeats"),
+                           "takeoff_first_cell_repeats": self.repeats("takeoff_first_cell_repeats"),
                            "identical_command_groups": self.identical_groups()},
                           indent=1) + "\n"
 
@@ -967,7 +1008,7 @@ class ReplaySummary:
                     c["after_fit_within"], c["after_fit_within_pct"],
                     c["final_within"], c["final_within_pct"], c["takeoffs_equal"], c["landings_equal"]))
             lines.append("")
-        lines += self._agreement_markdown() + self._parting_markdown()
+        lines += self._agreement_markdown() + self._parting_markdown() + self._repeats_markdown()
         if self.skipped:
             lines += ["## Skipped logs", ""] + ["- %s" % message for message in self.skipped] + [""]
         return "\n".join(lines) + "\n"
@@ -1021,6 +1062,27 @@ class ReplaySummary:
             for kind, v in same.items():
                 lines.append("- %s: %d groups, %d take-offs, %s with the majority outcome; %d groups saw both" % (
                     kind, v["groups"], v["cases"], _share(v["majority"], v["cases"]), v["groups_with_both"]))
+            lines.append("")
+        return lines
+
+    def _repeats_markdown(self) -> List[str]:
+        cells, takeoffs = self.repeats("cell_repeats"), self.repeats("takeoff_first_cell_repeats")
+        if not any(sides["2022"] or sides["replay"] for sides in cells.values()):
+            return []
+        top = REPEAT_COLUMNS
+        head = " | ".join(str(k) for k in range(1, top)) + " | %d+" % top
+        lines = ["## How often a cell is commanded in a row", "",
+                 "A cell that reaching it does not change (safe, or explored already) is commanded again until the "
+                 "UAV is measured in it (cell_repeats): how many times in a row, counted over every run's moves; "
+                 "more times than 2022 means our UAV crossed the cell borders later, fewer means sooner.", ""]
+        for title, table in (("Every move:", cells), ("The first cell after a take-off after a landing at the origin "
+                                                       "(takeoff_repeats):", takeoffs)):
+            lines += [title, "", "| type | side | %s |" % head, "|---|---|%s" % ("---:|" * top)]
+            for kind, sides in sorted(table.items()):
+                for side in ("2022", "replay"):
+                    h = sides[side]
+                    row = [h.get(k, 0) for k in range(1, top)] + [sum(n for k, n in h.items() if k >= top)]
+                    lines.append("| %s | %s | %s |" % (kind, side, " | ".join(str(n) for n in row)))
             lines.append("")
         return lines
 
