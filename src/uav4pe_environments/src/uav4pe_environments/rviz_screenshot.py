@@ -46,9 +46,10 @@ def _display_answers(display):
 
 def _start_xvfb(width, height, ready_timeout_s=20.0):
     """Xvfb on a display number it picks itself (-displayfd), so parallel runs never collide; returned once a client
-    can connect to it. Xvfb prints the number when its sockets are bound, but a server stopping on the same number
-    at that moment can take the new one's socket file with it: so the display is checked with a client, and an
-    Xvfb that exits or never answers raises DisplayLost."""
+    can connect to it. Xvfb prints the number once its sockets are bound, yet a CI run once saw rviz fail to connect
+    to the display Xvfb had named ("could not connect to display :0"; not reproduced here, e.g. a socket file
+    shared with another X server's shutdown), so the display is checked with a client, and an Xvfb that exits or
+    never answers raises DisplayLost."""
     read_fd, write_fd = os.pipe()
     proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "%dx%dx24" % (width, height),
                              "-nolisten", "tcp"], pass_fds=(write_fd,), stdout=subprocess.DEVNULL,
