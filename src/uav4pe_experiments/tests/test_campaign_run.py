@@ -181,7 +181,7 @@ def test_cli_run_interrupted_then_resumed(tmp_path, stop_signal):
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
     if stop_signal == signal.SIGINT:
-        assert proc.returncode == 130
+        assert proc.returncode == 130, 'results at the signal: %d; stderr: %s' % (at_signal, err[-2000:])
         assert 'Continue with: uav4pe-experiments run --resume' in err
     else:
         assert proc.returncode == -signal.SIGKILL
@@ -192,6 +192,51 @@ def test_cli_run_interrupted_then_resumed(tmp_path, stop_signal):
     assert results == sorted(f'{m}_logRun_N{k}_result.json' for m in ('map-16A', 'map-16B') for k in range(6))
     assert len(list(out.rglob('*_.jsonl'))) == 12
     assert not [p for p in out.rglob('*') if p.name.startswith('.')]
+
+
+class _InterruptedFinalizer:
+    """Ctrl-C handled while a finalizer runs: the handler's KeyboardInterrupt is raised inside ``__del__``, where
+    Python prints it ("Exception ignored in") and drops it."""
+
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline:  # bytecode runs here, so the handler runs here
+            pass
+
+
+def _record_dropped(monkeypatch):
+    dropped = []
+    monkeypatch.setattr(sys, 'unraisablehook', lambda unraisable: dropped.append(unraisable.exc_type))
+    return dropped
+
+
+def test_a_ctrl_c_dropped_by_a_finalizer_is_still_recorded(monkeypatch):
+    dropped = _record_dropped(monkeypatch)
+    with cli.ctrl_c_recorded() as stop:
+        _InterruptedFinalizer()   # finalized at once; no KeyboardInterrupt comes out of it
+        assert dropped == [KeyboardInterrupt] and stop.is_set()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # the previous handler is back
+
+
+def test_cli_run_stops_on_a_ctrl_c_whose_interrupt_was_dropped(tmp_path, monkeypatch, capsys):
+    """The campaign sees the recorded Ctrl-C (no run started after it) and the command ends as interrupted."""
+    dropped = _record_dropped(monkeypatch)
+    real = campaign.run_campaign
+
+    def run_after_a_dropped_interrupt(*args, **kwargs):
+        _InterruptedFinalizer()
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(campaign, 'run_campaign', run_after_a_dropped_interrupt)
+    out = tmp_path / 'data'
+    assert cli.main(['run', '--conf', 'conf7.1', '--maps', 'map-16A', '--runs', '2', '--max-run-time', '120',
+                     '--workers', '1', '--out', str(out), '--quiet']) == 130
+    assert 'Continue with: uav4pe-experiments run --resume' in capsys.readouterr().err
+    assert dropped == [KeyboardInterrupt] and not list(out.rglob('*_result.json'))
+    monkeypatch.setattr(campaign, 'run_campaign', real)
+    assert cli.main(['run', '--resume', '--out', str(out), '--workers', '1', '--quiet']) == 0
+    assert len(list(out.rglob('*_result.json'))) == 2
 
 
 _FAILURES = {'left': 0}
