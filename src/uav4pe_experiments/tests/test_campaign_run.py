@@ -170,8 +170,10 @@ def test_cli_run_interrupted_then_resumed(tmp_path, stop_signal):
     out = tmp_path / 'data'
     command = [sys.executable, '-m', 'uav4pe_experiments.cli', 'run', '--conf', 'conf7.1', '--maps', 'map-16A',
                'map-16B', '--runs', '6', '--max-run-time', '720', '--workers', '2', '--out', str(out), '--quiet']
+    # Ctrl-C as a terminal's foreground job gets it: a test command started as a background job (by a shell
+    # without job control) has SIGINT ignored, and a child keeps that
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         at_signal = _signal_after_results(proc, out, 2, stop_signal, 120)
         assert at_signal < 12, 'every run was done when the signal was sent'
@@ -205,13 +207,21 @@ class _InterruptedFinalizer:
             pass
 
 
+@pytest.fixture
+def default_sigint():
+    """SIGINT handled as Python does by default (a test worker may have it ignored), restored afterwards."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def _record_dropped(monkeypatch):
     dropped = []
     monkeypatch.setattr(sys, 'unraisablehook', lambda unraisable: dropped.append(unraisable.exc_type))
     return dropped
 
 
-def test_a_ctrl_c_dropped_by_a_finalizer_is_still_recorded(monkeypatch):
+def test_a_ctrl_c_dropped_by_a_finalizer_is_still_recorded(monkeypatch, default_sigint):
     dropped = _record_dropped(monkeypatch)
     with cli.ctrl_c_recorded() as stop:
         _InterruptedFinalizer()   # finalized at once; no KeyboardInterrupt comes out of it
@@ -219,7 +229,18 @@ def test_a_ctrl_c_dropped_by_a_finalizer_is_still_recorded(monkeypatch):
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # the previous handler is back
 
 
-def test_cli_run_stops_on_a_ctrl_c_whose_interrupt_was_dropped(tmp_path, monkeypatch, capsys):
+def test_an_ignored_sigint_stays_ignored():
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with cli.ctrl_c_recorded() as stop:
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+            os.kill(os.getpid(), signal.SIGINT)
+        assert not stop.is_set() and signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def test_cli_run_stops_on_a_ctrl_c_whose_interrupt_was_dropped(tmp_path, monkeypatch, capsys, default_sigint):
     """The campaign sees the recorded Ctrl-C (no run started after it) and the command ends as interrupted."""
     dropped = _record_dropped(monkeypatch)
     real = campaign.run_campaign

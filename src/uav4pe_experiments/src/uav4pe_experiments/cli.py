@@ -86,9 +86,11 @@ def ctrl_c_recorded() -> Iterator[threading.Event]:
     """While the block runs, Ctrl-C (SIGINT) both raises KeyboardInterrupt, as by default, and sets the event it
     yields. A KeyboardInterrupt that Python raises while a finalizer (``__del__``, a weakref callback) runs in the
     main thread is printed and dropped ("Exception ignored in"): the event keeps the Ctrl-C, so a caller that
-    checks it cannot miss one. Outside the main thread (where signals cannot be handled) it only yields the event."""
+    checks it cannot miss one. Outside the main thread (where signals cannot be handled), or where SIGINT is
+    ignored (a job started in the background by a shell), it only yields the event and changes nothing."""
     stop = threading.Event()
-    if threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
         yield stop
         return
 
