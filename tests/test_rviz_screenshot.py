@@ -96,7 +96,7 @@ def test_rviz_fits_a_custom_map_at_its_own_start_cell(rospy_node, spawn, tmp_pat
 
 @pytest.mark.skipif(shutil.which("rviz") is None or shutil.which("Xvfb") is None, reason="rviz/Xvfb not installed")
 def test_an_x_server_lost_under_rviz_is_retried_on_a_new_display(rospy_node, spawn, tmp_path, monkeypatch, capfd):
-    """The first Xvfb is stopped as soon as it answers (as when another server's shutdown takes its socket): rviz
+    """The first Xvfb is stopped as soon as it answers (the X server gone from under rviz, whatever the cause): rviz
     cannot connect, the attempt is repeated on a new display and the picture is still taken."""
     import signal
 

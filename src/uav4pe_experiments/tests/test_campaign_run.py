@@ -223,7 +223,7 @@ def _record_dropped(monkeypatch):
 
 def test_a_ctrl_c_dropped_by_a_finalizer_is_still_recorded(monkeypatch, default_sigint):
     dropped = _record_dropped(monkeypatch)
-    with cli.ctrl_c_recorded() as stop:
+    with campaign.ctrl_c_recorded() as stop:
         _InterruptedFinalizer()   # finalized at once; no KeyboardInterrupt comes out of it
         assert dropped == [KeyboardInterrupt] and stop.is_set()
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # the previous handler is back
@@ -232,7 +232,7 @@ def test_a_ctrl_c_dropped_by_a_finalizer_is_still_recorded(monkeypatch, default_
 def test_an_ignored_sigint_stays_ignored():
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        with cli.ctrl_c_recorded() as stop:
+        with campaign.ctrl_c_recorded() as stop:
             assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
             os.kill(os.getpid(), signal.SIGINT)
         assert not stop.is_set() and signal.getsignal(signal.SIGINT) is signal.SIG_IGN
@@ -240,22 +240,46 @@ def test_an_ignored_sigint_stays_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
-def test_cli_run_stops_on_a_ctrl_c_whose_interrupt_was_dropped(tmp_path, monkeypatch, capsys, default_sigint):
-    """The campaign sees the recorded Ctrl-C (no run started after it) and the command ends as interrupted."""
+def test_a_campaign_stops_on_a_ctrl_c_whose_interrupt_was_dropped(tmp_path, monkeypatch, default_sigint):
+    """The Ctrl-C arrives while the first progress report runs (a finalizer drops its KeyboardInterrupt): no run
+    starts after it, and run_campaign raises KeyboardInterrupt at the end, as for any Ctrl-C."""
     dropped = _record_dropped(monkeypatch)
-    real = campaign.run_campaign
+    manifest = _plan(tmp_path, maps=['map-16A'])
+    reports = []
 
-    def run_after_a_dropped_interrupt(*args, **kwargs):
-        _InterruptedFinalizer()
-        return real(*args, **kwargs)
+    def on_progress(progress):
+        reports.append(progress.present)
+        if len(reports) == 1:
+            _InterruptedFinalizer()
 
-    monkeypatch.setattr(campaign, 'run_campaign', run_after_a_dropped_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        campaign.run_campaign(manifest, backends.LocalBackend(1), on_progress)
+    assert dropped == [KeyboardInterrupt] and not list(tmp_path.rglob('*_result.json'))
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert campaign.run_campaign(manifest, backends.LocalBackend(1)).present == 2   # resumed: the same runs
+
+
+def test_cli_run_stops_on_a_ctrl_c_whose_interrupt_was_dropped(tmp_path, monkeypatch, capsys, default_sigint):
+    """The command ends as interrupted (exit 130, the resume line) and --resume completes it."""
+    dropped = _record_dropped(monkeypatch)
+    real = cli.progress_printer
+
+    def printer_that_drops_an_interrupt(quiet, description):
+        update, close = real(quiet, description)
+
+        def update_once(progress):
+            update(progress)
+            if not dropped:
+                _InterruptedFinalizer()
+        return update_once, close
+
+    monkeypatch.setattr(cli, 'progress_printer', printer_that_drops_an_interrupt)
     out = tmp_path / 'data'
     assert cli.main(['run', '--conf', 'conf7.1', '--maps', 'map-16A', '--runs', '2', '--max-run-time', '120',
                      '--workers', '1', '--out', str(out), '--quiet']) == 130
     assert 'Continue with: uav4pe-experiments run --resume' in capsys.readouterr().err
     assert dropped == [KeyboardInterrupt] and not list(out.rglob('*_result.json'))
-    monkeypatch.setattr(campaign, 'run_campaign', real)
+    monkeypatch.setattr(cli, 'progress_printer', real)
     assert cli.main(['run', '--resume', '--out', str(out), '--workers', '1', '--quiet']) == 0
     assert len(list(out.rglob('*_result.json'))) == 2
 

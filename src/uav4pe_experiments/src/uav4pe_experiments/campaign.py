@@ -41,6 +41,7 @@ PX4-behaving emulator over MAVLink, ``uav4pe_experiments.emulation_runner``).
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime
 import functools
@@ -51,6 +52,7 @@ import os
 import shutil
 import signal
 import tempfile
+import threading
 import time
 import zlib
 from dataclasses import dataclass
@@ -295,8 +297,6 @@ def init_pool_worker(parent_pid: int) -> None:
     if os.getppid() != parent_pid:  # the parent died before the signal was armed
         os._exit(1)
     if not armed:
-        import threading
-
         def watch_parent():
             while os.getppid() == parent_pid:
                 time.sleep(0.5)
@@ -695,6 +695,30 @@ class CampaignProgress:
         return self.successes / self.present if self.present else 0.0
 
 
+@contextlib.contextmanager
+def ctrl_c_recorded() -> Iterator[threading.Event]:
+    """While the block runs, Ctrl-C (SIGINT) both raises KeyboardInterrupt, as by default, and sets the event it
+    yields. A KeyboardInterrupt that Python raises while a finalizer (``__del__``, a weakref callback) runs in the
+    main thread is printed and dropped ("Exception ignored in"): the event keeps the Ctrl-C, so a caller that
+    checks it cannot miss one. Outside the main thread (where signals cannot be handled), or where SIGINT is
+    ignored (a job started in the background by a shell), it only yields the event and changes nothing."""
+    stop = threading.Event()
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        yield stop
+        return
+
+    def on_sigint(signum, frame):
+        stop.set()
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield stop
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignProgress], None] = lambda p: None,
                  clock: Callable[[], float] = time.monotonic, should_stop: Callable[[], bool] = lambda: False,
                  wall_clock: Callable[[], datetime.datetime] = datetime.datetime.now,
@@ -710,6 +734,9 @@ def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignPro
     The campaign is locked (:class:`CampaignLock`) while it runs: a second process refuses with a CampaignError
     naming the holder (the backend is then closed, nothing is run or written). ``lock=False``: the caller
     already holds the campaign's lock.
+
+    Ctrl-C raises KeyboardInterrupt; one whose KeyboardInterrupt Python dropped (:func:`ctrl_c_recorded`) stops
+    the campaign all the same (no new runs, the runs in flight stored) and raises it at the end.
     """
     try:
         held = CampaignLock(manifest.path).acquire() if lock else None
@@ -717,7 +744,12 @@ def run_campaign(manifest: Manifest, backend, on_progress: Callable[[CampaignPro
         backend.close(cancel=True)
         raise
     try:
-        return _run_locked(manifest, backend, on_progress, clock, should_stop, wall_clock, close_when_done)
+        with ctrl_c_recorded() as interrupted:
+            progress = _run_locked(manifest, backend, on_progress, clock,
+                                   lambda: interrupted.is_set() or should_stop(), wall_clock, close_when_done)
+            if interrupted.is_set():
+                raise KeyboardInterrupt
+            return progress
     finally:
         if held is not None:
             held.release()

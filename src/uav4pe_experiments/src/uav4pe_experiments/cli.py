@@ -18,14 +18,11 @@ atomically, so a failed command leaves no half-written output.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import datetime
 import os
-import signal
 import sys
-import threading
 from pathlib import Path
-from typing import Iterator, List, Optional, Sequence
+from typing import List, Optional, Sequence
 
 from uav4pe_environments.output_paths import OutputPathError, check_output_file, check_output_folder
 
@@ -81,30 +78,6 @@ def progress_printer(quiet: bool, description: str):
     return update, close
 
 
-@contextlib.contextmanager
-def ctrl_c_recorded() -> Iterator[threading.Event]:
-    """While the block runs, Ctrl-C (SIGINT) both raises KeyboardInterrupt, as by default, and sets the event it
-    yields. A KeyboardInterrupt that Python raises while a finalizer (``__del__``, a weakref callback) runs in the
-    main thread is printed and dropped ("Exception ignored in"): the event keeps the Ctrl-C, so a caller that
-    checks it cannot miss one. Outside the main thread (where signals cannot be handled), or where SIGINT is
-    ignored (a job started in the background by a shell), it only yields the event and changes nothing."""
-    stop = threading.Event()
-    if threading.current_thread() is not threading.main_thread() or \
-            signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
-        yield stop
-        return
-
-    def on_sigint(signum, frame):
-        stop.set()
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGINT, on_sigint)
-    try:
-        yield stop
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
 def cmd_run(args: argparse.Namespace) -> int:
     from uav4pe_experiments import campaign
     if args.resume is not None:
@@ -141,12 +114,7 @@ def cmd_run(args: argparse.Namespace) -> int:
               f'navigation {manifest.navigation}, vision {"on" if manifest.vision else "off"}', file=sys.stderr)
         update, close = progress_printer(args.quiet, 'runs')
         try:
-            with ctrl_c_recorded() as stop:
-                # a Ctrl-C whose KeyboardInterrupt was dropped still stops the campaign: no new runs, the runs in
-                # flight stored, then the same exit as an interrupt
-                progress = campaign.run_campaign(manifest, backend, update, lock=False, should_stop=stop.is_set)
-                if stop.is_set():
-                    raise KeyboardInterrupt
+            progress = campaign.run_campaign(manifest, backend, update, lock=False)
         except KeyboardInterrupt:
             close()
             _stderr(f'interrupted; results so far are kept. Continue with: uav4pe-experiments run --resume '
