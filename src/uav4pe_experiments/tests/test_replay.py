@@ -64,45 +64,69 @@ def _records(out):
 
 
 def test_the_sample_simulation_runs_match_their_logs_command_by_command(sample_replay):
+    # the default timing: each command where the log received it among the navigation's steps, nothing fitted
     summary = json.loads((sample_replay / "summary.json").read_text())
-    assert summary["skipped"] == 0 and summary["runs"] == 8
+    assert summary["timing"] == "log-order" and summary["skipped"] == 0 and summary["runs"] == 8
     by_type = {row["type"]: row for row in summary["by_type"]}
     assert set(by_type) == {"simulation", "emulation"} and by_type["emulation"]["runs"] == 2
     simulation = by_type["simulation"]
     assert simulation["runs"] == 6
-    # the first command's lead fitted per run (commands 1 to 8): three runs stay within a cell at every command; the
-    # conf8 run is 2 cells off from a held-out command on, one conf12 run 3 cells, the conf7.1 run 2 at its end
-    assert simulation["every_command_within"] == simulation["after_fit_within"] == 3
-    assert simulation["final_within"] == 5
+    # five of the six stay within a cell at every command and at the end; the conf7.1 run parts from its log at its
+    # 12th command (the path after an Inspect) and ends 39 cells off
+    assert simulation["every_command_within"] == simulation["final_within"] == 5
     assert simulation["takeoffs_equal"] == simulation["landings_equal"] == 6
     assert {row["conf"] for row in summary["by_type_conf"] if row["type"] == "simulation"} == \
         {"conf0", "conf1", "conf7.1", "conf8", "conf12"}
     logs = sorted(p.relative_to(SAMPLE) for p in SAMPLE.rglob("*.txt.gz"))
     records = _records(sample_replay)
-    off = {"simulation/conf8/": (2, 13), "simulation/conf7.1/": (2, 70),
-           "simulation/conf12/Exp-22-09-21T22-43-48/map-16B/map-16B_logRun_N1_": (3, 20)}
     for log in logs:
         record = records[str(log)[:-len(".txt.gz")] + ".json"]
         assert record["commands"] == len(record["explored_cells_at_each_command"]["2022"]) - 1
+        assert record["fitted_commands"] == 0
         if record["type"] == "simulation":
-            assert record["fitted_commands"] == min(replay.FIT_COMMANDS, record["commands"] - 1)
-            assert record["first_gap_from_log"]
-            expected = next((v for k, v in off.items() if str(log).startswith(k)), None)
-            if expected is not None:
+            if str(log).startswith("simulation/conf7.1/"):
                 assert not record["every_command_within_one_cell"]
-                assert (record["max_gap_cells"], record["first_gap_command"]) == expected
-                assert record["first_gap_command"] > replay.FIT_COMMANDS
+                assert (record["max_gap_cells"], record["first_gap_command"]) == (39, 12)
             else:
                 assert record["every_command_within_one_cell"] and record["max_gap_cells"] <= 1
     assert "| simulation | conf0 | map-16BD | 1 | 1 (100 %) | 1 (100 %) | 1 (100 %) | 1 | 1 |" in \
         (sample_replay / "summary.md").read_text()
 
 
+def test_the_sample_on_the_planners_grid_fits_the_first_commands_lead(tmp_path):
+    assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--timing", "grid"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["timing"] == "grid" and summary["runs"] == 8
+    simulation = next(row for row in summary["by_type"] if row["type"] == "simulation")
+    # the first command's lead fitted per run (commands 1 to 8): the conf7.1 and conf8 runs stay within a cell at
+    # every command; the other four are 2 cells off from a held-out command on, and only the first conf12 run at
+    # its end
+    assert simulation["every_command_within"] == simulation["after_fit_within"] == 2
+    assert simulation["final_within"] == 5
+    assert simulation["takeoffs_equal"] == simulation["landings_equal"] == 6
+    off = {"simulation/conf0/": (2, 33), "simulation/conf1/": (2, 24),
+           "simulation/conf12/Exp-22-09-21T22-43-48/map-16B/map-16B_logRun_N0_": (2, 54),
+           "simulation/conf12/Exp-22-09-21T22-43-48/map-16B/map-16B_logRun_N1_": (2, 23)}
+    records = _records(tmp_path)
+    for log in sorted(p.relative_to(SAMPLE) for p in (SAMPLE / "simulation").rglob("*.txt.gz")):
+        record = records[str(log)[:-len(".txt.gz")] + ".json"]
+        assert record["fitted_commands"] == min(replay.FIT_COMMANDS, record["commands"] - 1)
+        assert record["first_gap_from_log"]
+        expected = next((v for k, v in off.items() if str(log).startswith(k)), None)
+        if expected is not None:
+            assert not record["every_command_within_one_cell"]
+            assert (record["max_gap_cells"], record["first_gap_command"]) == expected
+            assert record["first_gap_command"] > replay.FIT_COMMANDS
+        else:
+            assert record["every_command_within_one_cell"] and record["max_gap_cells"] <= 1
+
+
 def test_the_earlier_first_gap_estimate_is_kept_as_an_option(tmp_path, sample_replay):
-    assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--first-gap", "estimate"]) == 0
+    assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--timing", "grid",
+                     "--first-gap", "estimate"]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     simulation = next(row for row in summary["by_type"] if row["type"] == "simulation")
-    assert simulation["every_command_within"] == 4 and simulation["final_within"] == 5
+    assert simulation["every_command_within"] == 1 and simulation["final_within"] == 4
     conf12 = [json.loads(p.read_text()) for p in (tmp_path / "runs" / "simulation" / "conf12").rglob("*.json")]
     # one conf12 log starts with Explore and tells the first command's gap; the other takes the folder's median
     assert sorted(r["first_gap_from_log"] for r in conf12) == [False, True]
@@ -309,8 +333,8 @@ def test_log_order_release_goes_just_before_a_step_it_sees_coming():
     assert gate.released == [0.0, pytest.approx(3.98)] and gate.outcomes == ["aligned"]
 
 
-def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(tmp_path):
-    assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--timing", "log-order"]) == 0
+def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(sample_replay):
+    tmp_path = sample_replay
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["timing"] == "log-order" and summary["runs"] == 8
     records = _records(tmp_path)
@@ -319,11 +343,11 @@ def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(t
         assert sum(record["commands_released"].values()) == record["commands"] - 1
     simulation = next(row for row in summary["by_type"] if row["type"] == "simulation")
     released = summary["commands_released"]["simulation"]
-    assert released["aligned"] > 4 * (released["ahead"] + released["behind"])
-    # conf0 (always Explore) is placed command by command and matches at every one
+    assert released["aligned"] > 3 * (released["ahead"] + released["behind"])
+    # conf0 (always Explore): most commands placed at the logged step, and within a cell at every one
     (conf0,) = [r for r in records.values() if r["type"] == "simulation" and r["conf"] == "conf0"]
-    assert conf0["commands_released"] == {"aligned": conf0["commands"] - 1} and conf0["max_gap_cells"] == 0
-    assert simulation["every_command_within"] == simulation["final_within"] == 4
+    assert conf0["commands_released"]["aligned"] > 0.7 * (conf0["commands"] - 1) and conf0["max_gap_cells"] <= 1
+    assert simulation["every_command_within"] == simulation["final_within"] == 5
     assert "Commands timed by the log's order" in (tmp_path / "summary.md").read_text()
     # where the paths part, counted against the segments reached up to there
     for row in summary["paths_part"]:
@@ -365,9 +389,9 @@ def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(t
 @pytest.mark.parametrize("args, message", [(["--timing", "later"], "--timing"),
                                            (["--timing", "log-order", "--window", "0"], "--window"),
                                            (["--timing", "log-order", "--window", "x"], "--window"),
-                                           (["--window", "3"], "--window applies only with --timing log-order"),
-                                           (["--timing", "log-order", "--first-gap", "estimate"],
-                                            "--first-gap applies only with --timing grid")])
+                                           (["--timing", "grid", "--window", "3"],
+                                            "--window applies only with --timing log-order"),
+                                           (["--first-gap", "estimate"], "--first-gap applies only with --timing grid")])
 def test_bad_timing_options_are_named(tmp_path, capsys, args, message):
     try:
         code = cli.main(["replay", str(SAMPLE), "--out", str(tmp_path / "out"), "--quiet"] + args)

@@ -449,13 +449,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out', help='output folder (default replay-<time stamp>): runs/<...>.json per run, summary.md '
                                  'and summary.json')
     p.add_argument('--first-gap', choices=('fit', 'estimate'), default=None,
-                   help="the first command's lead over the second, which the logs do not time: 'fit' (default) "
+                   help="with --timing grid: the first command's lead over the second, which the logs do not "
+                        "time: 'fit' (default) "
                         "per run, the lead whose replay is closest to the log's explored cells at the next 8 "
                         "commands; 'estimate' from the first command's steps alone (else the folder's median)")
-    p.add_argument('--timing', choices=('grid', 'log-order'), default='grid',
-                   help="when the commands reach the navigation: 'grid' (default) the planner's 10 s grid, the "
-                        "first command's lead by --first-gap; 'log-order' each command where the log received it "
-                        "among the navigation's steps, within --window of the grid (nothing fitted)")
+    p.add_argument('--timing', choices=('log-order', 'grid'), default='log-order',
+                   help="when the commands reach the navigation: 'log-order' (default) each command where the log "
+                        "received it among the navigation's steps, within --window of the grid (nothing fitted); "
+                        "'grid' the planner's 10 s grid, the first command's lead by --first-gap")
     p.add_argument('--window', type=positive_seconds, default=None, metavar='SECONDS',
                    help='with --timing log-order: how far from the grid a command may move (default 2 s)')
     p.add_argument('--workers', type=positive_int, default=1, help='worker processes (default 1)')

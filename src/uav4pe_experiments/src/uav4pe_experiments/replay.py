@@ -10,8 +10,14 @@ cells explored, take-offs and landings after each command) and the two are compa
   when it ends within one cell (``final_within``);
 * the first divergence: the first command whose segment differs (what 2022 did, what we did).
 
-The 2022 logs have no times, so two instants are taken from where the log places them among the navigation's
-steps (take-off, each move, each reached cell, landing, ... ``navlog.STEP_EVENTS``):
+The 2022 logs have no times. By default (``timing="log-order"``) every command is released where the log
+received it among the navigation's steps (take-off, each move, each reached cell, landing, ...
+``navlog.STEP_EVENTS``; :class:`LogOrderRelease`): after as many steps since the previous command as the log
+shows, counted so that re-commanding one cell is not a step (:class:`StepMarks`), within ``LOG_ORDER_WINDOW_S``
+of the planner's 10 s grid. Nothing is fitted to the explored cells, and what is left to differ is what the
+navigation did between the commands; the summary counts the commands placed as in the log, and those our
+navigation reached before (ahead) or not by (behind) the ends of their windows. The earlier timing
+(``timing="grid"``) issues the commands on the planner's grid and takes two instants from the log:
 
 * **the first command's lead.** In most 2022 batches the second command came less than a period after the
   first (the planner's first search was slow, the next ones kept its 10 s grid), and the lead varied from run to
@@ -26,12 +32,9 @@ steps (take-off, each move, each reached cell, landing, ... ``navlog.STEP_EVENTS
 * **the end.** Each run was killed at its maxRunTime, 0 to 10 s after its last command: our run's last segment is
   cut after as many steps as the log's (when our navigation makes fewer, at the run's end).
 
-Those two are the planner's grid timing (``timing="grid"``, the default). With ``timing="log-order"`` every
-command is released where the log received it among the navigation's steps (:class:`LogOrderRelease`): after as
-many steps since the previous command as the log shows, counted so that re-commanding one cell is not a step
-(:class:`StepMarks`), within ``LOG_ORDER_WINDOW_S`` of the grid. Nothing is fitted to the explored cells, and what
-is left to differ is what the navigation did between the commands; the summary counts the commands placed as in
-the log, and those our navigation reached before (ahead) or not by (behind) the ends of their windows.
+With the 2022 navigation's timing modelled as it ran (``uav4pe_navigation.as_run_executor``: spar's timer on
+its own schedule), the log order matches more runs than the fitted grid (200 random simulation runs: 90 against
+85 at every command, 142 against 119 at the end).
 
 How closely 2022 repeats itself bounds how closely any replay can match it. :func:`self_agreement` measures it
 from the logs alone: two runs of one experiment folder and map that received the same first K commands were
@@ -694,7 +697,7 @@ def replay_log_order(run: LoggedRun, navigation: Any = "navigation_as_run", wind
 
 
 def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
-               default_first_gap_s: float = DECISION_PERIOD_S, first_gap: str = "fit", timing: str = "grid",
+               default_first_gap_s: float = DECISION_PERIOD_S, first_gap: str = "fit", timing: str = "log-order",
                window_s: Optional[float] = None) -> RunComparison:
     """Replay one logged run and compare it with its log. ``timing``: "log-order" (each command where the log
     placed it among the navigation's steps, :class:`LogOrderRelease`, within ``window_s`` of the planner's grid)
@@ -870,7 +873,7 @@ class ReplaySummary:
     comparisons: List[Dict[str, Any]] = dataclasses.field(default_factory=list)  # RunComparison.to_record()s
     skipped: List[str] = dataclasses.field(default_factory=list)                  # one line per skipped log
     profiles: List[LoggedProfile] = dataclasses.field(default_factory=list)       # for the 2022 self-agreement
-    timing: str = "grid"                                                           # how the commands were timed
+    timing: str = "log-order"                                                      # how the commands were timed
 
     def agreement(self) -> List[Dict[str, Any]]:
         return self_agreement(self.profiles)
@@ -1172,7 +1175,7 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
                 on_run: Callable[[RunComparison], None] = lambda c: None,
                 on_read: Callable[[str], None] = lambda name: None,
                 sources_again: Optional[Callable[[], Iterable[Tuple[str, Callable[[], str]]]]] = None,
-                first_gap: str = "fit", workers: int = 1, timing: str = "grid",
+                first_gap: str = "fit", workers: int = 1, timing: str = "log-order",
                 window_s: Optional[float] = None) -> ReplaySummary:
     """Replay every log of ``sources`` ((name, text reader) pairs, see ``navlog.iter_log_sources``).
 

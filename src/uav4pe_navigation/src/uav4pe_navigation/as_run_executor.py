@@ -67,10 +67,20 @@ MAV_STATE_PERIOD_S = 1.0        # the emulator's state messages, which spar read
 EXPLORE_TIMER_PERIOD_S = 0.2    # the 5 Hz explore timer
 ACTION_TIMEOUT_S = 10.0         # every wait for a goal's result (actionsTimeout)
 TAKEOFF_SLEEP_S = 3.0           # the sleep before "Takeoff in progress..."
-# From a goal sent to spar starting it: the action messages and the log lines written around every move (2022 ran
-# on the wall clock). Measured on the 48 conf0 runs (always Explore): without it a replay runs ahead by 1 to 2
-# cells at most commands; with 5 ms 40 of the 48 stay within one cell at every command, 10 ms runs behind.
-GOAL_LATENCY_S = 0.005
+# spar's 20 Hz timer ran on its own wall-clock schedule, not on the emulator's 50 Hz ticks: each spar call is taken
+# at its own time (this phase after the emulator's first tick, then every 50 ms), within the emulator tick it falls
+# in: it sees the pose of that tick's start (the last pose message) and its setpoint drives the next emulator step
+# (uavasr integrates with the last setpoint received). Calls rounded to the emulator's ticks instead (40 and 60 ms
+# apart, each up to 20 ms late) left every move's setpoint line up to 10 ms behind; a cell that reaching it does not
+# change was then commanded 9 or 10 times in a row far more often than in 2022 (whole archive, log order: 2022 8,
+# 9 and 10 times 59,888, 23,872 and 2,759 times; those calls rounded 47,608, 32,804 and 5,882).
+SPAR_PHASE_S = 0.010
+# From spar reporting a goal done (or a command arriving) to the next goal starting in spar: the action messages
+# and the log lines written between two moves ("Reached cell", the 16 map lines, "Moving to un-explored cell",
+# "Explored:"). Fitted with the spar calls above on the 48 conf0 runs (always Explore), at every command within one
+# cell in log order / on the grid, and how often a cell was commanded 9 times in a row (2022 28 %): 5 ms 46 / 41
+# (66 %), 7 ms 39 / 26 (49 %), 8 ms 44 / 43 (31 %), 9 ms 44 / 40 (27 %), 10 ms 36 / 14 (24 %).
+GOAL_LATENCY_S = 0.008
 
 
 class _Goal:
@@ -88,15 +98,17 @@ class _Goal:
 class SparModel:
     """The QUTAS spar flight action server as the 2022 node used it (one goal at a time, original-framework.md 5)."""
 
-    def __init__(self, velocity_m_s: float, radius_m: float):
+    def __init__(self, velocity_m_s: float, radius_m: float, tick_s: float = 0.02, phase_s: float = SPAR_PHASE_S):
         self.velocity = velocity_m_s
         self.radius = radius_m
+        self.tick_s = tick_s        # the caller's tick (the emulator's), in which each spar call is taken
         self.goal: Optional[_Goal] = None
+        self.succeeded_at = -1.0    # the spar call that last made a goal succeed
         self.running = False
         self.output: Optional[Tuple[str, float, float, float]] = None
         self._mav_ok = False
         self._next_mav_state = 0.0
-        self._next_update = 0.0
+        self._next_update = float(phase_s)
 
     def send(self, goal: _Goal, now: float, vs: VehicleState) -> _Goal:
         if self.goal is not None and self.goal.status == ACTIVE:
@@ -106,7 +118,10 @@ class SparModel:
             self._stop(vs)
             goal.status = ABORTED  # "Rejecting goal: aircraft not ready for offboard control"
             return goal
-        goal.start_time = now + GOAL_LATENCY_S
+        # a goal sent in reply to a success (the explore thread's next move, the landing's next goal) left when
+        # spar reported the success, inside this tick; any other goal when the tick began
+        base = self.succeeded_at if self.succeeded_at >= now - 1e-9 else now
+        goal.start_time = base + GOAL_LATENCY_S
         goal.start = vs.position_enu_m
         dx, dy, dz = (goal.end[i] - goal.start[i] for i in range(3))
         if goal.kind == "takeoff":
@@ -128,14 +143,16 @@ class SparModel:
         self.output = ("pos", x, y, z)
 
     def update(self, now: float, vs: VehicleState) -> None:
-        """spar's timer (20 Hz, sampled on the caller's ticks): start when armed in OFFBOARD, move the setpoint
-        along the active goal's line, succeed when the line is done and the UAV within the radius, stop (and
-        abort the goal) when the UAV is no longer armed in OFFBOARD."""
+        """spar's timer (20 Hz, each call at its own time, taken in the caller's tick [now, now + tick) it falls in,
+        with that tick's state): start when armed in OFFBOARD, move the setpoint along the active goal's line,
+        succeed when the line is done and the UAV within the radius, stop (and abort the goal) when the UAV is no
+        longer armed in OFFBOARD."""
         if now + 1e-9 >= self._next_mav_state:
             self._next_mav_state += MAV_STATE_PERIOD_S
             self._mav_ok = vs.armed and vs.mode == MODE_OFFBOARD
-        if now + 1e-9 < self._next_update:
-            return
+        if now + self.tick_s - 1e-9 <= self._next_update:
+            return  # the next call falls in a later tick
+        now = max(now, self._next_update)
         self._next_update += SPAR_PERIOD_S
         if not self.running and self._mav_ok:
             self.running = True
@@ -153,6 +170,7 @@ class SparModel:
                 px, py, pz = vs.position_enu_m
                 if math.sqrt((px - ex) ** 2 + (py - ey) ** 2 + (pz - ez) ** 2) <= self.radius:
                     goal.status = SUCCEEDED
+                    self.succeeded_at = now
         if self.running and not self._mav_ok:
             self._stop(vs)  # "Disarm detected!": the server stops until the UAV is armed in OFFBOARD again
             if goal is not None and goal.status == ACTIVE:
@@ -169,7 +187,7 @@ class AsRunExecutor(ActionExecutor):
                  emit: Optional[Callable[[Dict], None]] = None):
         super().__init__(grid_map, vehicle, config, emit)
         fg = config.flight_goals
-        self.spar = SparModel(fg.velocity_horizontal_m_s, fg.position_radius_m)
+        self.spar = SparModel(fg.velocity_horizontal_m_s, fg.position_radius_m, 1.0 / config.loop_rate_hz)
         self._queue: Deque[int] = deque()
         self._command_task: Optional[Iterator[None]] = None
         self._explore_task: Optional[Iterator[None]] = None
