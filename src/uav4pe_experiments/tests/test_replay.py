@@ -391,7 +391,10 @@ def test_the_sample_replayed_in_log_order_places_the_commands_and_fits_nothing(s
                                            (["--timing", "log-order", "--window", "x"], "--window"),
                                            (["--timing", "grid", "--window", "3"],
                                             "--window applies only with --timing log-order"),
-                                           (["--first-gap", "estimate"], "--first-gap applies only with --timing grid")])
+                                           (["--first-gap", "estimate"], "--first-gap applies only with --timing grid"),
+                                           (["--timing", "grid", "--members", "2"],
+                                            "--members applies only with --timing log-order"),
+                                           (["--members", "-1"], "--members")])
 def test_bad_timing_options_are_named(tmp_path, capsys, args, message):
     try:
         code = cli.main(["replay", str(SAMPLE), "--out", str(tmp_path / "out"), "--quiet"] + args)
@@ -468,3 +471,43 @@ def test_take_off_cases_tell_the_approach_and_which_border_was_crossed_first():
     a, b = ("map-16A",) + first.situation, ("map-16A",) + second.situation
     outcomes = replay.same_situation_outcomes([(a, True), (a, False), (a, True), (a, True), (b, False)])
     assert outcomes == {"groups": 1, "cases": 4, "majority": 3, "groups_with_both": 1}
+
+
+def test_an_ensemble_member_draws_the_timing_the_log_does_not_record_from_its_seed():
+    import random
+    run = navlog.read_log(SAMPLE / SHORT)
+    _, plain = replay.replay_log_order(run)
+    _, drawn = replay.replay_log_order(run, rng=random.Random(3))
+    _, again = replay.replay_log_order(run, rng=random.Random(3))
+    assert drawn.released == again.released and drawn.released != plain.released
+    assert len(drawn.released) == len(plain.released) == len(run.commands)
+    # each command still goes inside its window of the planner's grid
+    for k in range(2, len(drawn.released)):
+        low, high = drawn.window(k)
+        assert low - 1e-9 <= drawn.released[k] <= high + 0.02 + 1e-9
+
+
+def test_the_sample_with_an_ensemble_says_how_much_the_log_decides(tmp_path, sample_replay):
+    assert cli.main(["replay", str(SAMPLE), "--out", str(tmp_path), "--quiet", "--members", "3", "--seed", "1",
+                     "--workers", "2"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    records = _records(tmp_path)
+    for name, record in records.items():
+        e = record["ensemble"]
+        assert e["members"] == 3 and e["seed"] == 1 and e["pairs"] == 3
+        assert 0 <= e["pairs_within"] <= e["pairs_within_2"] <= 3 and 0 <= e["members_within"] <= 3
+        assert e["any_within"] == (e["members_within"] > 0 or record["every_command_within_one_cell"])
+        # the replay itself is the one without the ensemble
+        plain = _records(sample_replay)[name]
+        assert record["explored_cells_at_each_command"] == plain["explored_cells_at_each_command"]
+        assert plain["ensemble"] is None
+    (simulation,) = [row for row in summary["ensemble"] if row["type"] == "simulation"]
+    assert simulation["runs"] == 6 and simulation["members"] == 18
+    assert simulation["ceiling_pct"] == pytest.approx(100.0 * (simulation["pairs_within_2_pct"] / 100.0) ** 0.5,
+                                                      abs=0.1)
+    assert simulation["replay_within"] == 5 and simulation["any_within"] >= 5
+    assert "## How much the log decides" in (tmp_path / "summary.md").read_text()
+    # the same seed gives the same ensembles, in one process or two
+    again = tmp_path / "again"
+    assert cli.main(["replay", str(SAMPLE), "--out", str(again), "--quiet", "--members", "3", "--seed", "1"]) == 0
+    assert _records(again) == records

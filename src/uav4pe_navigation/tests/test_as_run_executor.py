@@ -212,3 +212,38 @@ def test_the_next_step_is_no_earlier_than_the_running_moves_line_end_or_the_next
     h.command(Action.HOVER)
     h.run(1)
     assert h.executor.next_step_s() is None             # hovering: nothing pending
+
+
+def test_spar_calls_come_at_their_own_times_and_a_reply_leaves_when_spar_reports_success():
+    # spar's 20 Hz timer is not the emulator's 50 Hz: each call is taken in the tick it falls in, at its own time
+    # (calls rounded to the ticks left every move's setpoint line behind, and a cell was commanded 9 or 10 times in
+    # a row far more often than in 2022)
+    from uav4pe_environments.vehicle import VehicleState
+    from uav4pe_navigation import as_run_executor as asr
+    spar = asr.SparModel(1.0, 0.25, tick_s=0.02, phase_s=0.01)
+    state = VehicleState(stamp_s=0.0, position_enu_m=(0.0, 0.0, 1.2), velocity_enu_m_s=(0.0, 0.0, 0.0),
+                         armed=True, mode="OFFBOARD", battery_fraction=0.58)
+    calls = []
+    for tick in range(10):
+        now = round(tick * 0.02, 6)
+        before = spar._next_update
+        spar.update(now, state)
+        if spar._next_update != before:
+            calls.append(round(before, 6))
+    assert calls == [0.01, 0.06, 0.11, 0.16]   # every 50 ms from the phase, not on the 20 ms ticks
+    # a goal sent at 0.20 s: its line starts 8 ms later; the call at 0.21 s puts the setpoint 2 ms along it
+    goal = spar.send(asr._Goal("goto", (0.1, 0.0, 1.2)), 0.20, state)
+    assert goal.start_time == pytest.approx(0.20 + asr.GOAL_LATENCY_S) and goal.duration == pytest.approx(0.1)
+    spar.update(0.20, state)
+    assert spar.output[1] == pytest.approx(0.1 * (0.21 - goal.start_time) / 0.1)
+    # the UAV is within 0.25 m of the end: the call at 0.31 s (line done) reports success, and the goal sent in
+    # reply in that tick leaves from then, not from the tick's start
+    for now in (0.22, 0.24, 0.26, 0.28, 0.30):
+        spar.update(now, state)
+    assert goal.status == asr.SUCCEEDED and spar.succeeded_at == pytest.approx(0.31)
+    reply = spar.send(asr._Goal("goto", (0.2, 0.0, 1.2)), 0.30, state)
+    assert reply.start_time == pytest.approx(0.31 + asr.GOAL_LATENCY_S)
+    later = spar.send(asr._Goal("goto", (0.2, 0.0, 1.2)), 0.40, state)   # any other goal: from its tick
+    assert later.start_time == pytest.approx(0.40 + asr.GOAL_LATENCY_S)
+    with pytest.raises(ValueError, match="phase"):
+        spar.set_phase(0.05)

@@ -216,6 +216,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
         raise UsageError('replay: --window applies only with --timing log-order')
     if args.first_gap is not None and args.timing != 'grid':
         raise UsageError('replay: --first-gap applies only with --timing grid (log-order fits nothing)')
+    if args.members and args.timing != 'log-order':
+        raise UsageError('replay: --members applies only with --timing log-order')
     first_gap = args.first_gap or 'fit'
     logs = args.logs or [str(paths.legacy_archive())]
     out = check_output_folder(args.out) if args.out else Path(f'replay-{_timestamp()}')
@@ -252,7 +254,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
         summary = replay.replay_logs(first_pass(), out, navigation, on_skip=lambda line: tqdm.write(
             f'skipped: {line}', file=sys.stderr), on_run=on_run, on_read=lambda name: reading.update(),
             sources_again=sources, first_gap=first_gap, workers=args.workers, timing=args.timing,
-            window_s=args.window)
+            window_s=args.window, members=args.members, seed=args.seed)
     for key, counts in summary.groups(('type',)) + summary.groups(('type', 'conf')):
         print(f'{"/".join(key)}: {counts["runs"]} runs, every command within one cell {counts["every_command_within"]}'
               f' ({counts["every_command_within_pct"]:.0f} %), final within one cell {counts["final_within"]} '
@@ -273,6 +275,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
         ours = '' if row['replay_within_pct'] is None else f'; the replay matches {row["replay_within_pct"]:.1f} % of them'
         print(f'{row["type"]}: 2022 against itself, {row["pairs"]} pairs sharing {row["shared_commands"]} commands, '
               f'{row["pairs_within_pct"]:.1f} % within one cell at every shared command{ours}')
+    for row in summary.ensembles():
+        print(f'{row["type"]}: {row["runs"]} runs replayed {row["members"] // row["runs"]} more times with the timing '
+              f'the logs do not record drawn (seed {args.seed}): members match the log {row["members_within_pct"]:.1f} '
+              f'%, agree with each other {row["pairs_within_pct"]:.1f} % (ceiling {row["ceiling_pct"]:.1f} %); the '
+              f'replay matches {row["replay_within_pct"]:.1f} %, the replay or a member {row["any_within_pct"]:.1f} %')
     print(f'{len(summary.comparisons)} runs replayed, {len(summary.skipped)} logs skipped; per-run comparisons and '
           f'the summary (summary.md, summary.json) in {out}')
     return EXIT_BAD_INPUT if summary.skipped else 0
@@ -459,6 +466,11 @@ def build_parser() -> argparse.ArgumentParser:
                         "'grid' the planner's 10 s grid, the first command's lead by --first-gap")
     p.add_argument('--window', type=positive_seconds, default=None, metavar='SECONDS',
                    help='with --timing log-order: how far from the grid a command may move (default 2 s)')
+    p.add_argument('--members', type=non_negative_int, default=0, metavar='K',
+                   help='with --timing log-order: replay each run K more times, each drawing the timing the log '
+                        'does not record (spar\'s timer phase, when in its step each command came), and report how '
+                        'much the log decides (summary section "How much the log decides"; default 0: none)')
+    p.add_argument('--seed', type=non_negative_int, default=0, help='seed of the --members draws (default 0)')
     p.add_argument('--workers', type=positive_int, default=1, help='worker processes (default 1)')
     p.add_argument('--verbose', action='store_true', help='one line per replayed run')
     p.add_argument('--quiet', action='store_true', help='no progress bar')

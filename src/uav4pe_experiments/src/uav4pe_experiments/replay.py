@@ -54,13 +54,17 @@ import dataclasses
 import functools
 import itertools
 import json
+import math
+import random
 import statistics
+import zlib
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 from uav4pe_environments.vocabulary import ACTION_LABELS, Action
 
 from uav4pe_experiments.files import write_text
+from uav4pe_navigation.as_run_executor import SPAR_PERIOD_S
 from uav4pe_experiments.navlog import STEP_EVENTS, LoggedRun, NavigationLogError, parse_log_text
 
 Cell = Tuple[int, int]
@@ -193,6 +197,7 @@ class RunComparison:
     takeoff_cases_2022: List[TakeoffCase] = dataclasses.field(default_factory=list)  # takeoff_cases of the log
     cell_repeats: Dict[str, Dict[int, int]] = dataclasses.field(default_factory=dict)  # by side
     takeoff_repeats: Dict[str, Dict[int, int]] = dataclasses.field(default_factory=dict)  # by side
+    ensemble: Optional[Dict[str, Any]] = None   # see ensemble()
 
     @property
     def after_fit_within(self) -> bool:
@@ -236,6 +241,7 @@ class RunComparison:
                   "takeoffs": {"2022": self.logged_takeoffs, "replay": self.replayed_takeoffs},
                   "landings": {"2022": self.logged_landings, "replay": self.replayed_landings},
                   "explored_cells_at_each_command": {"2022": self.explored_logged, "replay": self.explored_replayed}}
+        record["ensemble"] = self.ensemble
         d = self.divergence
         record["first_divergence"] = None if d is None else {
             "command": d.command, "action": ACTION_LABELS[d.action] if 0 <= d.action < len(ACTION_LABELS) else d.action,
@@ -617,8 +623,11 @@ class LogOrderRelease:
 
     def __init__(self, source: Any, events: List[Dict[str, Any]], marks: Sequence[Tuple[int, int]], first_s: float,
                  window_s: float, period_s: float = DECISION_PERIOD_S, cut: str = "command_started",
-                 next_step_s: Optional[Callable[[], Optional[float]]] = None, tick_s: float = 0.02):
+                 next_step_s: Optional[Callable[[], Optional[float]]] = None, tick_s: float = 0.02,
+                 rng: Optional[random.Random] = None):
         self.source, self.events, self.marks = source, events, list(marks)
+        self.rng = rng                    # with it, a command at the logged step goes at a random time in it
+        self._drawn: Optional[Tuple[int, float]] = None   # (command, its drawn time)
         self.next_step_s, self.tick_s = next_step_s, float(tick_s)
         self.first_s, self.window_s, self.period_s, self.cut = float(first_s), float(window_s), float(period_s), cut
         self.released: List[float] = []   # the release times
@@ -660,7 +669,18 @@ class LogOrderRelease:
                 return ()
             if not there and now_s < high - 1e-9:
                 return ()
-            if there and not past and now_s < nominal - 1e-9:
+            if there and not past and self.rng is not None:
+                # the log tells the step, not when in it: a time drawn between now and the next step (or the
+                # window's end), the grid time when the navigation is idle
+                upcoming = self.next_step_s() if self.next_step_s is not None else None
+                if self._drawn is None or self._drawn[0] != k:
+                    end = high if upcoming is None else min(upcoming, high)
+                    at = max(now_s, nominal) if upcoming is None else now_s + self.rng.random() * max(0.0, end - now_s)
+                    self._drawn = (k, at)
+                if now_s < min(self._drawn[1], high) - 1e-9 and \
+                        (upcoming is None or now_s + self.tick_s < upcoming - 1e-9):
+                    return ()
+            elif there and not past and now_s < nominal - 1e-9:
                 upcoming = self.next_step_s() if self.next_step_s is not None else None
                 if upcoming is None or now_s + self.tick_s < upcoming - 1e-9:
                     return ()
@@ -670,9 +690,11 @@ class LogOrderRelease:
 
 
 def replay_log_order(run: LoggedRun, navigation: Any = "navigation_as_run", window_s: Optional[float] = None,
-                     actions: Optional[Sequence[int]] = None) -> Tuple[Any, LogOrderRelease]:
+                     actions: Optional[Sequence[int]] = None, rng: Optional[random.Random] = None
+                     ) -> Tuple[Any, LogOrderRelease]:
     """Our run of the log's commands (or the first of them, ``actions``) released by :class:`LogOrderRelease`:
-    (the mission result, the release source)."""
+    (the mission result, the release source). With ``rng``, one member of the ensemble (:func:`ensemble`): the
+    timing the log does not record drawn from it, spar's timer phase and each command's time in its step."""
     from uav4pe_experiments.simulator import run_mission
     nav_config = _navigation_config(navigation)
     window_s = LOG_ORDER_WINDOW_S if window_s is None else float(window_s)
@@ -682,8 +704,11 @@ def replay_log_order(run: LoggedRun, navigation: Any = "navigation_as_run", wind
     gates: List[LogOrderRelease] = []
 
     def gate(planner, events, executor):
+        spar = getattr(executor, "spar", None)
+        if rng is not None and spar is not None:
+            spar.set_phase(rng.random() * SPAR_PERIOD_S)
         gates.append(LogOrderRelease(planner, events, marks, first_s, window_s, DECISION_PERIOD_S, cut,
-                                     getattr(executor, "next_step_s", None), 1.0 / nav_config.loop_rate_hz))
+                                     getattr(executor, "next_step_s", None), 1.0 / nav_config.loop_rate_hz, rng))
         return gates[-1]
 
     timing = nav_config.command_timing   # the first command when the 2022 one came after the navigation started
@@ -696,18 +721,57 @@ def replay_log_order(run: LoggedRun, navigation: Any = "navigation_as_run", wind
     return result, gates[0]
 
 
+def _within_everywhere(a: Sequence[int], b: Sequence[int], tolerance: int = TOLERANCE_CELLS) -> bool:
+    return len(a) == len(b) and all(abs(x - y) <= tolerance for x, y in zip(a, b))
+
+
+def ensemble(run: LoggedRun, comparison: RunComparison, members: int, seed: int = 0, navigation: Any =
+             "navigation_as_run", window_s: Optional[float] = None) -> Dict[str, Any]:
+    """How much the log decides: ``members`` more replays of the run in log order, each drawing what the 2022 log
+    does not record (spar's timer phase against the emulator's ticks, uniform over its 50 ms period, and the time
+    of each command placed at its logged step, uniform between reaching the step and the next one) from a
+    generator seeded by ``seed``, the log's name and the member's number. Counted, at every command within one
+    cell: the members that match the log (``members_within``), the pairs of members that match each other
+    (``pairs_within`` of ``pairs``: how often the same log, replayed with other unrecorded timing, gives the same
+    run again; ``pairs_within_2``: within two cells, see :meth:`ReplaySummary.ensembles`), the members that match
+    this replay (``replay_like``), and whether any member or the replay matches the log (``any_within``)."""
+    if members < 1:
+        raise ValueError("an ensemble needs at least one member, got %r" % (members,))
+    name = run_name(run) or run.source
+    logged = comparison.explored_logged
+    explored = []
+    for m in range(members):
+        rng = random.Random(zlib.crc32(("%d:%s:%d" % (seed, name, m)).encode()))
+        result, gate = replay_log_order(run, navigation, window_s, rng=rng)
+        member = compare(run, result.events, DECISION_PERIOD_S, True, 0, gate.outcomes)
+        explored.append(member.explored_replayed)
+    pairs = [(a, b) for a in range(members) for b in range(a + 1, members)]
+    within = [_within_everywhere(e, logged) for e in explored]
+    return {"members": members, "seed": seed, "members_within": sum(within), "pairs": len(pairs),
+            "pairs_within": sum(_within_everywhere(explored[a], explored[b]) for a, b in pairs),
+            "pairs_within_2": sum(_within_everywhere(explored[a], explored[b], 2 * TOLERANCE_CELLS) for a, b in pairs),
+            "replay_like": sum(_within_everywhere(e, comparison.explored_replayed) for e in explored),
+            "any_within": any(within) or comparison.every_command_within}
+
+
 def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
                default_first_gap_s: float = DECISION_PERIOD_S, first_gap: str = "fit", timing: str = "log-order",
-               window_s: Optional[float] = None) -> RunComparison:
+               window_s: Optional[float] = None, members: int = 0, seed: int = 0) -> RunComparison:
     """Replay one logged run and compare it with its log. ``timing``: "log-order" (each command where the log
     placed it among the navigation's steps, :class:`LogOrderRelease`, within ``window_s`` of the planner's grid)
     or "grid" (the planner's 10 s grid, the first command's lead by ``first_gap``: "fit", :func:`fit_first_gap`,
-    or "estimate", :func:`estimate_first_gap`, else ``default_first_gap_s``)."""
+    or "estimate", :func:`estimate_first_gap`, else ``default_first_gap_s``). With ``members`` (log order only),
+    also :func:`ensemble` of that many members (``seed``), in the comparison's ``ensemble``."""
     nav_config = _navigation_config(navigation)
+    if members and timing != "log-order":
+        raise ValueError("an ensemble needs timing='log-order'")
     if timing == "log-order":
         result, gate = replay_log_order(run, nav_config, window_s)
         gap = gate.released[1] - gate.released[0] if len(gate.released) > 1 else DECISION_PERIOD_S
-        return compare(run, result.events, gap, len(run.commands) > 1, 0, gate.outcomes)
+        comparison = compare(run, result.events, gap, len(run.commands) > 1, 0, gate.outcomes)
+        if members:
+            comparison.ensemble = ensemble(run, comparison, members, seed, nav_config, window_s)
+        return comparison
     if timing != "grid":
         raise ValueError("timing must be one of %s, not %r" % (", ".join(TIMINGS), timing))
     if first_gap == "fit":
@@ -887,7 +951,8 @@ class ReplaySummary:
                                        "final_within_one_cell", "after_fit_within_one_cell", "explored_final_pct",
                                        "takeoffs", "landings")}
         for key in ("commands_released", "paths_part", "segments_by_transition", "takeoff_next_cell_as_strategy",
-                    "takeoff_by_approach", "takeoff_situations_2022", "cell_repeats", "takeoff_first_cell_repeats"):
+                    "takeoff_by_approach", "takeoff_situations_2022", "cell_repeats", "takeoff_first_cell_repeats",
+                    "ensemble"):
             kept[key] = record[key]
         self.comparisons.append(kept)
 
@@ -970,6 +1035,46 @@ class ReplaySummary:
                 cases[record["type"]].append((situation, following))
         return {kind: same_situation_outcomes(v) for kind, v in sorted(cases.items())}
 
+    def ensembles(self) -> List[Dict[str, Any]]:
+        """Per run type, :func:`ensemble` summed over the runs that have one: how often a member matches the log
+        and the replay, how often two members match each other (``pairs_within_pct``, the mean over the runs of
+        each run's share), ``ceiling_pct``, and the runs that the replay or any member matches.
+
+        The ceiling: if 2022's runs given a log varied as the members do, a replay X matches the log with some
+        chance q (the log within one cell of X at every command); two independent draws then both fall within one
+        cell of X with chance q^2, and two such draws are within two cells of each other. So q^2 is at most the
+        chance that two members agree within two cells (``pairs_within_2``), and on average over the runs q is at
+        most the square root of the mean of that chance: no replay, however faithful, matches more runs."""
+        rows: Dict[str, Dict[str, Any]] = {}
+        for record in self.comparisons:
+            e = record.get("ensemble")
+            if not e:
+                continue
+            row = rows.setdefault(record["type"], {"type": record["type"], "runs": 0, "members": 0,
+                                                   "members_within": 0, "replay_like": 0, "pairs_share": 0.0,
+                                                   "pairs_share_2": 0.0,
+                                                   "any_within": 0, "replay_within": 0})
+            row["runs"] += 1
+            row["members"] += e["members"]
+            row["members_within"] += e["members_within"]
+            row["replay_like"] += e["replay_like"]
+            row["pairs_share"] += e["pairs_within"] / e["pairs"] if e["pairs"] else 1.0
+            row["pairs_share_2"] += e["pairs_within_2"] / e["pairs"] if e["pairs"] else 1.0
+            row["any_within"] += bool(e["any_within"])
+            row["replay_within"] += bool(record["every_command_within_one_cell"])
+        out = []
+        for row in (rows[k] for k in sorted(rows)):
+            share = row.pop("pairs_share") / row["runs"]
+            share_2 = row.pop("pairs_share_2") / row["runs"]
+            row.update(members_within_pct=round(100.0 * row["members_within"] / row["members"], 1),
+                       replay_like_pct=round(100.0 * row["replay_like"] / row["members"], 1),
+                       pairs_within_pct=round(100.0 * share, 1), pairs_within_2_pct=round(100.0 * share_2, 1),
+                       ceiling_pct=round(100.0 * math.sqrt(share_2), 1),
+                       replay_within_pct=round(100.0 * row["replay_within"] / row["runs"], 1),
+                       any_within_pct=round(100.0 * row["any_within"] / row["runs"], 1))
+            out.append(row)
+        return out
+
     def to_json(self) -> str:
         return json.dumps({"tolerance_cells": TOLERANCE_CELLS, "timing": self.timing,
                            "commands_released": self.released(), "runs": len(self.comparisons),
@@ -985,7 +1090,8 @@ class ReplaySummary:
                            "takeoff_same_situation_2022": self.takeoff_situations(),
                            "cell_repeats": self.repeats("cell_repeats"),
                            "takeoff_first_cell_repeats": self.repeats("takeoff_first_cell_repeats"),
-                           "identical_command_groups": self.identical_groups()},
+                           "identical_command_groups": self.identical_groups(),
+                           "ensemble": self.ensembles()},
                           indent=1) + "\n"
 
     def to_markdown(self) -> str:
@@ -1011,11 +1117,36 @@ class ReplaySummary:
                     c["after_fit_within"], c["after_fit_within_pct"],
                     c["final_within"], c["final_within_pct"], c["takeoffs_equal"], c["landings_equal"]))
             lines.append("")
-        lines += self._agreement_markdown() + self._parting_markdown() + self._repeats_markdown()
+        lines += self._agreement_markdown() + self._ensemble_markdown() + self._parting_markdown() + \
+            self._repeats_markdown()
         if self.skipped:
             lines += ["## Skipped logs", ""] + ["- %s" % message for message in self.skipped] + [""]
         return "\n".join(lines) + "\n"
 
+
+    def _ensemble_markdown(self) -> List[str]:
+        rows = self.ensembles()
+        if not rows:
+            return []
+        lines = ["## How much the log decides", "",
+                 "Each run replayed again by an ensemble of members, each drawing what the log does not record "
+                 "(spar's timer phase against the emulator's ticks, and when in its logged step each command came); "
+                 "at every command within one cell: members that match the log, members that match the replay, "
+                 "pairs of members that match each other (within one cell, and within two: the mean over the runs "
+                 "of each run's share), the ceiling (the square root of the two-cell agreement: if 2022 varied as "
+                 "the members do, no replay matches more runs on average, see ReplaySummary.ensembles), and the runs "
+                 "that the replay, or the replay or any member, match.", "",
+                 "| type | runs | members | members match the log | members match the replay | members agree "
+                 "| within two cells | ceiling | the replay matches | replay or a member |",
+                 "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in rows:
+            lines.append("| %s | %d | %d | %d (%.1f %%) | %d (%.1f %%) | %.1f %% | %.1f %% | %.1f %% | %d (%.1f %%) "
+                         "| %d (%.1f %%) |"
+                         % (r["type"], r["runs"], r["members"], r["members_within"], r["members_within_pct"],
+                            r["replay_like"], r["replay_like_pct"], r["pairs_within_pct"], r["pairs_within_2_pct"],
+                            r["ceiling_pct"], r["replay_within"], r["replay_within_pct"], r["any_within"],
+                            r["any_within_pct"]))
+        return lines + [""]
 
     def _parting_markdown(self) -> List[str]:
         rows = [r for r in self.partings() if r["parted"]]
@@ -1146,11 +1277,12 @@ def _natural_key(key: Tuple[str, ...]):
     return [[int(t) if t.isdigit() else t for t in re.split(r"(\d+)", part)] for part in key]
 
 
-def _replay_text(job: Tuple[str, str, Any, float, str, str, Optional[float]]) -> Tuple[RunComparison, str]:
+def _replay_text(job: Tuple[str, str, Any, float, str, str, Optional[float], int, int]
+                 ) -> Tuple[RunComparison, str]:
     """One run replayed from its log text (a worker process's task): (its comparison, its output name)."""
-    name, text, nav_config, default_gap, first_gap, timing, window_s = job
+    name, text, nav_config, default_gap, first_gap, timing, window_s, members, seed = job
     run = parse_log_text(text, name)
-    return replay_run(run, nav_config, default_gap, first_gap, timing, window_s), run_name(run)
+    return replay_run(run, nav_config, default_gap, first_gap, timing, window_s, members, seed), run_name(run)
 
 
 def _in_order(jobs: Iterable[Any], work: Callable[[Any], Any], workers: int) -> Iterable[Any]:
@@ -1176,13 +1308,14 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
                 on_read: Callable[[str], None] = lambda name: None,
                 sources_again: Optional[Callable[[], Iterable[Tuple[str, Callable[[], str]]]]] = None,
                 first_gap: str = "fit", workers: int = 1, timing: str = "log-order",
-                window_s: Optional[float] = None) -> ReplaySummary:
+                window_s: Optional[float] = None, members: int = 0, seed: int = 0) -> ReplaySummary:
     """Replay every log of ``sources`` ((name, text reader) pairs, see ``navlog.iter_log_sources``).
 
     Two passes over the logs (memory stays flat): the first reads each log (and, with ``first_gap="estimate"``,
     estimates its first-command gap, giving each experiment folder's median for the logs that do not tell theirs);
     the second (over ``sources_again()`` when given, else the same, re-iterable, sources) replays and compares, in
-    ``workers`` processes, with the commands timed by ``timing`` (see :func:`replay_run`). A log that cannot be
+    ``workers`` processes, with the commands timed by ``timing`` (see :func:`replay_run`; with ``members``, each
+    run's :func:`ensemble` too, seeded by ``seed``). A log that cannot be
     read is reported once through ``on_skip`` (a line naming the file and line) and counted in the summary.
     With ``out_dir``, each run's comparison goes to ``<out>/runs/<type>/<conf>/<Exp>/<map>/<log>.json`` (written
     atomically) and the summary to ``<out>/summary.json`` and ``summary.md``.
@@ -1191,6 +1324,8 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
         raise ValueError("first_gap must be 'fit' or 'estimate', not %r" % (first_gap,))
     if timing not in TIMINGS:
         raise ValueError("timing must be one of %s, not %r" % (", ".join(TIMINGS), timing))
+    if members and timing != "log-order":
+        raise ValueError("an ensemble needs timing='log-order'")
     nav_config = _navigation_config(navigation)
     summary = ReplaySummary(timing=timing)
     gaps: Dict[str, List[float]] = {}
@@ -1212,7 +1347,7 @@ def replay_logs(sources: Iterable[Tuple[str, Callable[[], str]]], out_dir: Optio
         on_read(name)
     medians = {folder: statistics.median(values) for folder, values in gaps.items()}
     jobs = ((name, read(), nav_config, medians.get(experiment_folder(name), DECISION_PERIOD_S), first_gap, timing,
-             window_s)
+             window_s, members, seed)
             for name, read in (sources_again() if sources_again is not None else sources) if name not in bad)
     used = set()
     for comparison, relative in _in_order(jobs, _replay_text, workers):

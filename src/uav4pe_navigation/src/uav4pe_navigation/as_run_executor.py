@@ -131,6 +131,13 @@ class SparModel:
             goal.duration = max(math.hypot(dx, dy), abs(dz)) / self.velocity
         return goal
 
+    def set_phase(self, phase_s: float) -> None:
+        """When spar's first timer call comes (then every 50 ms): its phase against the emulator's ticks, which the
+        2022 runs do not record (``experiments replay --members`` draws it). Only before the first call."""
+        if not 0.0 <= phase_s < SPAR_PERIOD_S:
+            raise ValueError("spar's phase must be in [0, %g) s, got %r" % (SPAR_PERIOD_S, phase_s))
+        self._next_update = float(phase_s)
+
     def cancel(self, vs: VehicleState) -> None:
         """A client's cancel: actionlib calls spar's preempt callback only for an active goal, so a cancel after the
         goal has finished changes nothing and the setpoint stays where that goal ended."""
