@@ -497,6 +497,8 @@ def test_the_sample_with_an_ensemble_says_how_much_the_log_decides(tmp_path, sam
         assert e["members"] == 3 and e["seed"] == 1 and e["pairs"] == 3
         assert 0 <= e["pairs_within"] <= e["pairs_within_2"] <= 3 and 0 <= e["members_within"] <= 3
         assert e["any_within"] == (e["members_within"] > 0 or record["every_command_within_one_cell"])
+        assert e["members_within"] <= e["members_final_within"] and e["pairs_within_2"] <= e["pairs_final_within_2"]
+        assert e["any_final_within"] == (e["members_final_within"] > 0 or record["final_within_one_cell"])
         # the replay itself is the one without the ensemble
         plain = _records(sample_replay)[name]
         assert record["explored_cells_at_each_command"] == plain["explored_cells_at_each_command"]
@@ -506,6 +508,7 @@ def test_the_sample_with_an_ensemble_says_how_much_the_log_decides(tmp_path, sam
     assert simulation["ceiling_pct"] == pytest.approx(100.0 * (simulation["pairs_within_2_pct"] / 100.0) ** 0.5,
                                                       abs=0.1)
     assert simulation["replay_within"] == 5 and simulation["any_within"] >= 5
+    assert simulation["final_ceiling_pct"] >= simulation["ceiling_pct"] and simulation["replay_final_within"] == 5
     assert "## How much the log decides" in (tmp_path / "summary.md").read_text()
     # the same seed gives the same ensembles, in one process or two
     again = tmp_path / "again"

@@ -11,7 +11,9 @@ pose_cell: measured
 # "Reached cell" 3331 times: the move cut short by Inspect counted as reached; Land, Hover and Stay on ground then
 # "explore_state, Skipping command. Spar state: 4." 912, 936 and 682 times), Land to the map origin, disarm when
 # the landing goal converges 0.25 m up, Stay on ground only checking the altitude when low ("Check if landed" then
-# "Landed.").
+# "Landed."); spar's 20 Hz timer on its own schedule against the emulator's 50 Hz, the next move leaving when spar
+# reports the last one done (a cell re-commanded 8, 9 and 10 times in a row 59,888, 23,872 and 2,759 times in the
+# 2022 simulation logs, 57,553, 25,226 and 3,212 in their replay).
 execution: as_run
 # The 2022 node's timers and spar ran on wall-clock threads (5 Hz explore timer, 20 Hz spar, 50 Hz pose): the
 # as-run execution steps at the emulator's 50 Hz so that a move takes as long as it did (about 30 "Moving to"

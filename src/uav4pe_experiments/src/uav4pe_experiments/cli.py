@@ -279,7 +279,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
         print(f'{row["type"]}: {row["runs"]} runs replayed {row["members"] // row["runs"]} more times with the timing '
               f'the logs do not record drawn (seed {args.seed}): members match the log {row["members_within_pct"]:.1f} '
               f'%, agree with each other {row["pairs_within_pct"]:.1f} % (ceiling {row["ceiling_pct"]:.1f} %); the '
-              f'replay matches {row["replay_within_pct"]:.1f} %, the replay or a member {row["any_within_pct"]:.1f} %')
+              f'replay matches {row["replay_within_pct"]:.1f} %, the replay or a member {row["any_within_pct"]:.1f} %; '
+              f'at the end: members {row["members_final_within_pct"]:.1f} % (ceiling {row["final_ceiling_pct"]:.1f} %), '
+              f'the replay {row["replay_final_within_pct"]:.1f} %')
     print(f'{len(summary.comparisons)} runs replayed, {len(summary.skipped)} logs skipped; per-run comparisons and '
           f'the summary (summary.md, summary.json) in {out}')
     return EXIT_BAD_INPUT if summary.skipped else 0

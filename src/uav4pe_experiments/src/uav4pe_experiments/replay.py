@@ -734,7 +734,8 @@ def ensemble(run: LoggedRun, comparison: RunComparison, members: int, seed: int 
     cell: the members that match the log (``members_within``), the pairs of members that match each other
     (``pairs_within`` of ``pairs``: how often the same log, replayed with other unrecorded timing, gives the same
     run again; ``pairs_within_2``: within two cells, see :meth:`ReplaySummary.ensembles`), the members that match
-    this replay (``replay_like``), and whether any member or the replay matches the log (``any_within``)."""
+    this replay (``replay_like``), and whether any member or the replay matches the log (``any_within``); the same
+    for the final explored area alone (``members_final_within``, ``pairs_final_within_2``, ``any_final_within``)."""
     if members < 1:
         raise ValueError("an ensemble needs at least one member, got %r" % (members,))
     name = run_name(run) or run.source
@@ -747,11 +748,16 @@ def ensemble(run: LoggedRun, comparison: RunComparison, members: int, seed: int 
         explored.append(member.explored_replayed)
     pairs = [(a, b) for a in range(members) for b in range(a + 1, members)]
     within = [_within_everywhere(e, logged) for e in explored]
+    final = [_within_everywhere(e[-1:], logged[-1:]) for e in explored]
     return {"members": members, "seed": seed, "members_within": sum(within), "pairs": len(pairs),
             "pairs_within": sum(_within_everywhere(explored[a], explored[b]) for a, b in pairs),
             "pairs_within_2": sum(_within_everywhere(explored[a], explored[b], 2 * TOLERANCE_CELLS) for a, b in pairs),
             "replay_like": sum(_within_everywhere(e, comparison.explored_replayed) for e in explored),
-            "any_within": any(within) or comparison.every_command_within}
+            "any_within": any(within) or comparison.every_command_within,
+            "members_final_within": sum(final),
+            "pairs_final_within_2": sum(_within_everywhere(explored[a][-1:], explored[b][-1:], 2 * TOLERANCE_CELLS)
+                                        for a, b in pairs),
+            "any_final_within": any(final) or comparison.final_within}
 
 
 def replay_run(run: LoggedRun, navigation: Any = "navigation_as_run",
@@ -1052,7 +1058,9 @@ class ReplaySummary:
                 continue
             row = rows.setdefault(record["type"], {"type": record["type"], "runs": 0, "members": 0,
                                                    "members_within": 0, "replay_like": 0, "pairs_share": 0.0,
-                                                   "pairs_share_2": 0.0,
+                                                   "pairs_share_2": 0.0, "final_share_2": 0.0,
+                                                   "members_final_within": 0, "any_final_within": 0,
+                                                   "replay_final_within": 0,
                                                    "any_within": 0, "replay_within": 0})
             row["runs"] += 1
             row["members"] += e["members"]
@@ -1060,18 +1068,28 @@ class ReplaySummary:
             row["replay_like"] += e["replay_like"]
             row["pairs_share"] += e["pairs_within"] / e["pairs"] if e["pairs"] else 1.0
             row["pairs_share_2"] += e["pairs_within_2"] / e["pairs"] if e["pairs"] else 1.0
+            row["final_share_2"] += e["pairs_final_within_2"] / e["pairs"] if e["pairs"] else 1.0
+            row["members_final_within"] += e["members_final_within"]
+            row["any_final_within"] += bool(e["any_final_within"])
+            row["replay_final_within"] += bool(record["final_within_one_cell"])
             row["any_within"] += bool(e["any_within"])
             row["replay_within"] += bool(record["every_command_within_one_cell"])
         out = []
         for row in (rows[k] for k in sorted(rows)):
             share = row.pop("pairs_share") / row["runs"]
             share_2 = row.pop("pairs_share_2") / row["runs"]
+            final_2 = row.pop("final_share_2") / row["runs"]
             row.update(members_within_pct=round(100.0 * row["members_within"] / row["members"], 1),
                        replay_like_pct=round(100.0 * row["replay_like"] / row["members"], 1),
                        pairs_within_pct=round(100.0 * share, 1), pairs_within_2_pct=round(100.0 * share_2, 1),
                        ceiling_pct=round(100.0 * math.sqrt(share_2), 1),
                        replay_within_pct=round(100.0 * row["replay_within"] / row["runs"], 1),
-                       any_within_pct=round(100.0 * row["any_within"] / row["runs"], 1))
+                       any_within_pct=round(100.0 * row["any_within"] / row["runs"], 1),
+                       members_final_within_pct=round(100.0 * row["members_final_within"] / row["members"], 1),
+                       pairs_final_within_2_pct=round(100.0 * final_2, 1),
+                       final_ceiling_pct=round(100.0 * math.sqrt(final_2), 1),
+                       replay_final_within_pct=round(100.0 * row["replay_final_within"] / row["runs"], 1),
+                       any_final_within_pct=round(100.0 * row["any_final_within"] / row["runs"], 1))
             out.append(row)
         return out
 
@@ -1146,6 +1164,14 @@ class ReplaySummary:
                             r["replay_like"], r["replay_like_pct"], r["pairs_within_pct"], r["pairs_within_2_pct"],
                             r["ceiling_pct"], r["replay_within"], r["replay_within_pct"], r["any_within"],
                             r["any_within_pct"]))
+        lines += ["", "The final explored area alone, within one cell:", "",
+                  "| type | members match the log | members agree within two cells | ceiling | the replay matches "
+                  "| replay or a member |", "|---|---:|---:|---:|---:|---:|"]
+        for r in rows:
+            lines.append("| %s | %d (%.1f %%) | %.1f %% | %.1f %% | %d (%.1f %%) | %d (%.1f %%) |"
+                         % (r["type"], r["members_final_within"], r["members_final_within_pct"],
+                            r["pairs_final_within_2_pct"], r["final_ceiling_pct"], r["replay_final_within"],
+                            r["replay_final_within_pct"], r["any_final_within"], r["any_final_within_pct"]))
         return lines + [""]
 
     def _parting_markdown(self) -> List[str]:

@@ -20,6 +20,11 @@ simulation logs):
    times; glued "Going to a safe zone... explore_state, Skipping command").
 3. **The flight goals of spar** (the QUTAS flight action server, 20 Hz): a straight line from the pose when the
    goal arrives to the goal at the goal's speed, success once the line is done and the UAV within 0.25 m (3-D);
+   spar's timer calls come every 50 ms on their own schedule, each taken at its own time in the emulator tick it
+   falls in, and the next goal, sent in reply to a success, leaves when spar reported it (a cell that reaching it
+   does not change is commanded 8, 9 and 10 times in a row as often as in 2022; calls rounded to the emulator's
+   ticks made it 9 and 10 times far more often, and the take-off after a landing crossed the first cell's borders
+   in another order: see ``SPAR_PHASE_S``);
    a cancel holds the current position, but only that of an active goal (actionlib passes a cancel to spar only
    then): a cancel after the goal finished leaves the setpoint where it ended, so a Hover after a take-off
    climbs on to the take-off height (the Explore after it commands its first cell 4 times, as a run's first
