@@ -247,3 +247,13 @@ def test_spar_calls_come_at_their_own_times_and_a_reply_leaves_when_spar_reports
     assert later.start_time == pytest.approx(0.40 + asr.GOAL_LATENCY_S)
     with pytest.raises(ValueError, match="phase"):
         spar.set_phase(0.05)
+    # an ensemble member's latencies, drawn goal by goal (the 2022 wall-clock delays, which the logs do not record)
+    drawn = iter([0.002, 0.013, -0.001])
+    spar.draw_latencies(lambda: next(drawn))
+    assert spar.send(asr._Goal("goto", (0.2, 0.0, 1.2)), 0.5, state).start_time == pytest.approx(0.502)
+    assert spar.send(asr._Goal("goto", (0.2, 0.0, 1.2)), 0.5, state).start_time == pytest.approx(0.513)
+    with pytest.raises(ValueError, match="latency"):
+        spar.send(asr._Goal("goto", (0.2, 0.0, 1.2)), 0.5, state)
+    spar.draw_latencies(None)
+    assert spar.send(asr._Goal("goto", (0.2, 0.0, 1.2)), 0.5, state).start_time == pytest.approx(
+        0.5 + asr.GOAL_LATENCY_S)

@@ -470,8 +470,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help='with --timing log-order: how far from the grid a command may move (default 2 s)')
     p.add_argument('--members', type=non_negative_int, default=0, metavar='K',
                    help='with --timing log-order: replay each run K more times, each drawing the timing the log '
-                        'does not record (spar\'s timer phase, when in its step each command came), and report how '
-                        'much the log decides (summary section "How much the log decides"; default 0: none)')
+                        'does not record (spar\'s timer phase, each goal\'s latency, when in its step each command '
+                        'came), and report how much the log decides (summary section "How much the log decides"; '
+                        'default 0: none)')
     p.add_argument('--seed', type=non_negative_int, default=0, help='seed of the --members draws (default 0)')
     p.add_argument('--workers', type=positive_int, default=1, help='worker processes (default 1)')
     p.add_argument('--verbose', action='store_true', help='one line per replayed run')

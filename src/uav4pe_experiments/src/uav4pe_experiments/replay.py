@@ -64,7 +64,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tupl
 from uav4pe_environments.vocabulary import ACTION_LABELS, Action
 
 from uav4pe_experiments.files import write_text
-from uav4pe_navigation.as_run_executor import SPAR_PERIOD_S
+from uav4pe_navigation.as_run_executor import GOAL_LATENCY_S, SPAR_PERIOD_S
 from uav4pe_experiments.navlog import STEP_EVENTS, LoggedRun, NavigationLogError, parse_log_text
 
 Cell = Tuple[int, int]
@@ -76,6 +76,11 @@ FIT_COMMANDS = 8   # the commands after the first whose starts fit the first com
 REPEAT_COLUMNS = 12   # the repeat tables' last column counts this many times in a row or more
 FIT_STEP_S = 0.25
 LOG_ORDER_WINDOW_S = 2.0   # how far from the planner's grid LogOrderRelease may move a command (see its docstring)
+# An ensemble member's per-goal latency (see ensemble()): uniform, this far either side of the fitted GOAL_LATENCY_S.
+# With it the members match the 2022 logs about as often as they match each other, as draws of one process would
+# (200 random simulation runs, 4 members: 0 ms 44.5 % of members match the log, 63.8 % of member pairs each other;
+# 3 ms 41.0 and 52.4 %; 6 ms 37.8 and 45.9 %).
+MEMBER_LATENCY_SPREAD_S = 0.006
 TIMINGS = ("grid", "log-order")
 # ranges of shared commands K in self_agreement; shorter shared prefixes (K < 5) are not counted
 SHARED_BINS: Tuple[Tuple[int, Optional[int]], ...] = ((5, 10), (10, 20), (20, 40), (40, None))
@@ -694,7 +699,8 @@ def replay_log_order(run: LoggedRun, navigation: Any = "navigation_as_run", wind
                      ) -> Tuple[Any, LogOrderRelease]:
     """Our run of the log's commands (or the first of them, ``actions``) released by :class:`LogOrderRelease`:
     (the mission result, the release source). With ``rng``, one member of the ensemble (:func:`ensemble`): the
-    timing the log does not record drawn from it, spar's timer phase and each command's time in its step."""
+    timing the log does not record drawn from it: spar's timer phase, each goal's latency and each command's time in
+    its step."""
     from uav4pe_experiments.simulator import run_mission
     nav_config = _navigation_config(navigation)
     window_s = LOG_ORDER_WINDOW_S if window_s is None else float(window_s)
@@ -707,6 +713,9 @@ def replay_log_order(run: LoggedRun, navigation: Any = "navigation_as_run", wind
         spar = getattr(executor, "spar", None)
         if rng is not None and spar is not None:
             spar.set_phase(rng.random() * SPAR_PERIOD_S)
+            latencies = random.Random(rng.random())
+            low, high = GOAL_LATENCY_S - MEMBER_LATENCY_SPREAD_S, GOAL_LATENCY_S + MEMBER_LATENCY_SPREAD_S
+            spar.draw_latencies(lambda: latencies.uniform(max(0.0, low), high))
         gates.append(LogOrderRelease(planner, events, marks, first_s, window_s, DECISION_PERIOD_S, cut,
                                      getattr(executor, "next_step_s", None), 1.0 / nav_config.loop_rate_hz, rng))
         return gates[-1]
@@ -728,8 +737,9 @@ def _within_everywhere(a: Sequence[int], b: Sequence[int], tolerance: int = TOLE
 def ensemble(run: LoggedRun, comparison: RunComparison, members: int, seed: int = 0, navigation: Any =
              "navigation_as_run", window_s: Optional[float] = None) -> Dict[str, Any]:
     """How much the log decides: ``members`` more replays of the run in log order, each drawing what the 2022 log
-    does not record (spar's timer phase against the emulator's ticks, uniform over its 50 ms period, and the time
-    of each command placed at its logged step, uniform between reaching the step and the next one) from a
+    does not record (spar's timer phase against the emulator's ticks, uniform over its 50 ms period, each goal's
+    latency, uniform within ``MEMBER_LATENCY_SPREAD_S`` of the fitted one, and the time of each command placed at
+    its logged step, uniform between reaching the step and the next one) from a
     generator seeded by ``seed``, the log's name and the member's number. Counted, at every command within one
     cell: the members that match the log (``members_within``), the pairs of members that match each other
     (``pairs_within`` of ``pairs``: how often the same log, replayed with other unrecorded timing, gives the same
@@ -1148,12 +1158,13 @@ class ReplaySummary:
             return []
         lines = ["## How much the log decides", "",
                  "Each run replayed again by an ensemble of members, each drawing what the log does not record "
-                 "(spar's timer phase against the emulator's ticks, and when in its logged step each command came); "
-                 "at every command within one cell: members that match the log, members that match the replay, "
-                 "pairs of members that match each other (within one cell, and within two: the mean over the runs "
-                 "of each run's share), the ceiling (the square root of the two-cell agreement: if 2022 varied as "
-                 "the members do, no replay matches more runs on average, see ReplaySummary.ensembles), and the runs "
-                 "that the replay, or the replay or any member, match.", "",
+                 "(spar's timer phase against the emulator's ticks, each goal's latency within %.0f ms of the fitted "
+                 "one, and when in its logged step each command came); at every command within one cell: members "
+                 "that match the log, members that match the replay, pairs of members that match each other (within "
+                 "one cell, and within two: the mean over the runs of each run's share), the ceiling (the square "
+                 "root of the two-cell agreement: if 2022 varied as the members do, no replay matches more runs on "
+                 "average, see ReplaySummary.ensembles), and the runs that the replay, or the replay or any member, "
+                 "match." % (1000 * MEMBER_LATENCY_SPREAD_S), "",
                  "| type | runs | members | members match the log | members match the replay | members agree "
                  "| within two cells | ceiling | the replay matches | replay or a member |",
                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]

@@ -109,6 +109,7 @@ class SparModel:
         self.tick_s = tick_s        # the caller's tick (the emulator's), in which each spar call is taken
         self.goal: Optional[_Goal] = None
         self.succeeded_at = -1.0    # the spar call that last made a goal succeed
+        self._latency_draw: Optional[Callable[[], float]] = None
         self.running = False
         self.output: Optional[Tuple[str, float, float, float]] = None
         self._mav_ok = False
@@ -126,7 +127,10 @@ class SparModel:
         # a goal sent in reply to a success (the explore thread's next move, the landing's next goal) left when
         # spar reported the success, inside this tick; any other goal when the tick began
         base = self.succeeded_at if self.succeeded_at >= now - 1e-9 else now
-        goal.start_time = base + GOAL_LATENCY_S
+        latency = GOAL_LATENCY_S if self._latency_draw is None else float(self._latency_draw())
+        if not latency >= 0.0:
+            raise ValueError("a goal's latency must be >= 0 s, got %r" % (latency,))
+        goal.start_time = base + latency
         goal.start = vs.position_enu_m
         dx, dy, dz = (goal.end[i] - goal.start[i] for i in range(3))
         if goal.kind == "takeoff":
@@ -142,6 +146,12 @@ class SparModel:
         if not 0.0 <= phase_s < SPAR_PERIOD_S:
             raise ValueError("spar's phase must be in [0, %g) s, got %r" % (SPAR_PERIOD_S, phase_s))
         self._next_update = float(phase_s)
+
+    def draw_latencies(self, draw: Optional[Callable[[], float]]) -> None:
+        """Each goal's latency from ``draw()`` instead of ``GOAL_LATENCY_S`` (None: back to it): the 2022 node's
+        wall-clock delays varied from goal to goal, which its logs do not record (``experiments replay --members``
+        draws them)."""
+        self._latency_draw = draw
 
     def cancel(self, vs: VehicleState) -> None:
         """A client's cancel: actionlib calls spar's preempt callback only for an active goal, so a cancel after the
