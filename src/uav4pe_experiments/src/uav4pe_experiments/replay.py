@@ -62,9 +62,9 @@ from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 from uav4pe_environments.vocabulary import ACTION_LABELS, Action
+from uav4pe_navigation.as_run_executor import GOAL_LATENCY_S, SPAR_PERIOD_S
 
 from uav4pe_experiments.files import write_text
-from uav4pe_navigation.as_run_executor import GOAL_LATENCY_S, SPAR_PERIOD_S
 from uav4pe_experiments.navlog import STEP_EVENTS, LoggedRun, NavigationLogError, parse_log_text
 
 Cell = Tuple[int, int]
@@ -679,8 +679,10 @@ class LogOrderRelease:
                 # window's end), the grid time when the navigation is idle
                 upcoming = self.next_step_s() if self.next_step_s is not None else None
                 if self._drawn is None or self._drawn[0] != k:
-                    end = high if upcoming is None else min(upcoming, high)
-                    at = max(now_s, nominal) if upcoming is None else now_s + self.rng.random() * max(0.0, end - now_s)
+                    if upcoming is None:
+                        at = max(now_s, nominal)
+                    else:
+                        at = now_s + self.rng.random() * max(0.0, min(upcoming, high) - now_s)
                     self._drawn = (k, at)
                 if now_s < min(self._drawn[1], high) - 1e-9 and \
                         (upcoming is None or now_s + self.tick_s < upcoming - 1e-9):
@@ -730,10 +732,6 @@ def replay_log_order(run: LoggedRun, navigation: Any = "navigation_as_run", wind
     return result, gates[0]
 
 
-def _within_everywhere(a: Sequence[int], b: Sequence[int], tolerance: int = TOLERANCE_CELLS) -> bool:
-    return len(a) == len(b) and all(abs(x - y) <= tolerance for x, y in zip(a, b))
-
-
 def ensemble(run: LoggedRun, comparison: RunComparison, members: int, seed: int = 0, navigation: Any =
              "navigation_as_run", window_s: Optional[float] = None) -> Dict[str, Any]:
     """How much the log decides: ``members`` more replays of the run in log order, each drawing what the 2022 log
@@ -757,16 +755,17 @@ def ensemble(run: LoggedRun, comparison: RunComparison, members: int, seed: int 
         member = compare(run, result.events, DECISION_PERIOD_S, True, 0, gate.outcomes)
         explored.append(member.explored_replayed)
     pairs = [(a, b) for a in range(members) for b in range(a + 1, members)]
-    within = [_within_everywhere(e, logged) for e in explored]
-    final = [_within_everywhere(e[-1:], logged[-1:]) for e in explored]
+    every, end = range(len(logged)), [len(logged) - 1]   # the explored cells at every command and at the end
+    one, two = TOLERANCE_CELLS, 2 * TOLERANCE_CELLS
+    within = [_within(e, logged, every, one) for e in explored]
+    final = [_within(e, logged, end, one) for e in explored]
     return {"members": members, "seed": seed, "members_within": sum(within), "pairs": len(pairs),
-            "pairs_within": sum(_within_everywhere(explored[a], explored[b]) for a, b in pairs),
-            "pairs_within_2": sum(_within_everywhere(explored[a], explored[b], 2 * TOLERANCE_CELLS) for a, b in pairs),
-            "replay_like": sum(_within_everywhere(e, comparison.explored_replayed) for e in explored),
+            "pairs_within": sum(_within(explored[a], explored[b], every, one) for a, b in pairs),
+            "pairs_within_2": sum(_within(explored[a], explored[b], every, two) for a, b in pairs),
+            "replay_like": sum(_within(e, comparison.explored_replayed, every, one) for e in explored),
             "any_within": any(within) or comparison.every_command_within,
             "members_final_within": sum(final),
-            "pairs_final_within_2": sum(_within_everywhere(explored[a][-1:], explored[b][-1:], 2 * TOLERANCE_CELLS)
-                                        for a, b in pairs),
+            "pairs_final_within_2": sum(_within(explored[a], explored[b], end, two) for a, b in pairs),
             "any_final_within": any(final) or comparison.final_within}
 
 
